@@ -1,0 +1,357 @@
+"""Case files: TOML -> validated, typed, frozen settings.
+
+A case is a TOML file (or one of the built-in cases in ``isphflume/cases``) whose
+tables map one to one onto the models below.  Unknown keys, wrong types and
+non-physical values are errors that name the key, the value and what is allowed
+(:class:`CaseError`).  Any value can be overridden with ``key.path=value`` strings
+(the CLI's ``--set``); the value is parsed as TOML, so ``--set time.end=5`` gives a
+float and ``--set solver.ppe="cg"`` or ``--set solver.ppe=cg`` a string.
+
+Units are SI throughout: metres, seconds, kilograms.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+__all__ = [
+    "Case",
+    "CaseError",
+    "builtin_cases",
+    "load_case",
+    "apply_overrides",
+    "to_toml",
+]
+
+
+class CaseError(ValueError):
+    """A case that cannot run: the message names the key, the value and what is allowed."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Fluid(_Section):
+    density: float = Field(1000.0, gt=0, description="rho, kg/m^3")
+    viscosity: float = Field(1.0e-6, ge=0, description="kinematic viscosity nu, m^2/s")
+    gravity: float = Field(9.81, ge=0, description="g, m/s^2, acting in -z")
+
+
+class Resolution(_Section):
+    dx: float = Field(0.02, gt=0, description="initial particle spacing, m")
+    h_over_dx: float = Field(1.3, ge=1.0, le=2.5, description="smoothing length h / dx")
+    dummy_layers: int = Field(3, ge=1, le=6, description="layers of dummy particles behind walls")
+
+
+class Time(_Section):
+    end: float = Field(1.0, gt=0, description="simulated end time, s")
+    cfl: float = Field(0.25, gt=0, le=1.0, description="coefficient of h/|u|max (eq. 20)")
+    viscous: float = Field(0.125, gt=0, le=1.0, description="coefficient of h^2/nu (eq. 20)")
+    force: float = Field(0.25, gt=0, le=1.0, description="coefficient of sqrt(h/|f|) (eq. 20)")
+    dt_max: float = Field(0.01, gt=0, description="upper bound on the time step, s")
+    dt_min: float = Field(1.0e-7, gt=0, description="a step below this is a blow-up, s")
+
+
+class Solver(_Section):
+    ppe: Literal["cg", "bicgstab"] = "bicgstab"
+    preconditioner: Literal["jacobi", "amg"] = "amg"
+    rtol: float = Field(1.0e-8, gt=0, lt=1, description="relative residual of the PPE solve")
+    maxiter: int = Field(500, ge=1, description="Krylov iterations before the solve fails")
+    amg_rebuild_iterations: int = Field(
+        12, ge=1, description="rebuild the AMG hierarchy when a solve takes more iterations"
+    )
+
+
+class SPH(_Section):
+    free_surface_threshold: float = Field(
+        1.5, gt=0, lt=2, description="div r below this marks a free-surface particle (2-D)"
+    )
+    gradient: Literal["symmetric", "difference"] = Field(
+        "symmetric", description="pressure gradient: eq. 15 (symmetric) or sum V_b p_ba grad W"
+    )
+    dummy_pressure: Literal["copy", "hydrostatic"] = Field(
+        "copy", description="dummy pressure = its wall's (paper) or + rho g dz below it"
+    )
+    wall_slip: Literal["no-slip", "free-slip"] = "no-slip"
+    density_correction: float = Field(
+        0.0, ge=0, le=1, description="gamma of the density-invariant source term (0: off)"
+    )
+    shifting: float = Field(
+        0.0, ge=0, le=10, description="Fickian shifting coefficient A (dr = -A h^2 grad C); 0: off"
+    )
+    position_update: Literal["trapezoid", "euler"] = Field(
+        "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
+    )
+
+
+class Output(_Section):
+    snapshot_interval: float = Field(0.1, gt=0, description="simulated seconds between .vtu files")
+    vtk: bool = True
+    figures: bool = True
+    diagnostics_interval: float = Field(
+        0.02, gt=0, description="simulated seconds between diagnostic samples"
+    )
+
+
+class Tank(_Section):
+    """A closed rectangular tank (hydrostatic and dam-break cases)."""
+
+    length: float = Field(1.0, gt=0, description="inner length, m")
+    height: float = Field(1.0, gt=0, description="wall height, m")
+    water_depth: float = Field(0.5, gt=0, description="still water depth (hydrostatic), m")
+
+
+class DamBreak(_Section):
+    column_width: float = Field(0.5, gt=0, description="width a of the water column, m")
+    column_height: float = Field(1.0, gt=0, description="height H of the water column, m")
+    downstream_depth: float = Field(0.0, ge=0, description="wet-bed depth downstream, m")
+
+
+class Flume(_Section):
+    depth: float = Field(0.2, gt=0, description="still water depth h, m")
+    length_factor: float = Field(50.0, gt=2, description="channel length / h")
+    height_factor: float = Field(2.0, gt=1, description="wall height / h")
+
+
+class Wave(_Section):
+    epsilon: float = Field(0.3, gt=0, le=0.78, description="H/h")
+    order: Literal[1, 3] = 3
+    start_fraction: float = Field(
+        0.002, gt=0, lt=0.5, description="paddle starts where eta = this fraction of H"
+    )
+
+
+class Case(BaseModel):
+    """A validated case: what to run, at what resolution, for how long."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: str = "case"
+    kind: Literal["hydrostatic", "dambreak", "solitary"]
+    fluid: Fluid = Fluid()
+    resolution: Resolution = Resolution()
+    time: Time = Time()
+    solver: Solver = Solver()
+    sph: SPH = SPH()
+    output: Output = Output()
+    tank: Tank = Tank()
+    dambreak: DamBreak = DamBreak()
+    flume: Flume = Flume()
+    wave: Wave = Wave()
+
+    @property
+    def h(self) -> float:
+        """Smoothing length, m."""
+        return self.resolution.h_over_dx * self.resolution.dx
+
+    @model_validator(mode="after")
+    def _relations(self) -> Case:
+        used = {
+            "hydrostatic": {"tank"},
+            "dambreak": {"tank", "dambreak"},
+            "solitary": {"flume", "wave"},
+        }[self.kind]
+        for section in ("tank", "dambreak", "flume", "wave"):
+            if section in self.model_fields_set and section not in used:
+                raise ValueError(
+                    f"[{section}] is not used by a case of kind '{self.kind}'"
+                    f" (it uses: {', '.join(sorted(used))})"
+                )
+        dx = self.resolution.dx
+        support = 2.0 * self.h
+        if self.time.dt_min >= self.time.dt_max:
+            raise ValueError("time.dt_min must be smaller than time.dt_max")
+        if self.kind in ("hydrostatic", "dambreak"):
+            t = self.tank
+            depth = t.water_depth if self.kind == "hydrostatic" else self.dambreak.column_height
+            if dx >= depth:
+                raise ValueError(
+                    f"resolution.dx = {dx} must be smaller than the water depth ({depth} m)"
+                )
+            if t.length < 2 * support or t.height < 2 * support:
+                raise ValueError(
+                    f"tank ({t.length} x {t.height} m) must be at least two kernel supports"
+                    f" (2 x {support:.4g} m) in each direction"
+                )
+            if self.kind == "hydrostatic" and t.water_depth > t.height:
+                raise ValueError(
+                    f"tank.water_depth = {t.water_depth} is above tank.height = {t.height}"
+                )
+            if self.kind == "dambreak":
+                d = self.dambreak
+                if d.column_width >= t.length:
+                    raise ValueError(
+                        f"dambreak.column_width = {d.column_width} must be less than"
+                        f" tank.length = {t.length}"
+                    )
+                if d.column_height > t.height:
+                    raise ValueError(
+                        f"dambreak.column_height = {d.column_height} is above"
+                        f" tank.height = {t.height}"
+                    )
+                if d.downstream_depth >= d.column_height:
+                    raise ValueError(
+                        f"dambreak.downstream_depth = {d.downstream_depth} must be below"
+                        f" dambreak.column_height = {d.column_height}"
+                    )
+                if 0 < d.downstream_depth < dx:
+                    raise ValueError(
+                        f"dambreak.downstream_depth = {d.downstream_depth} is thinner than one"
+                        f" particle (resolution.dx = {dx}); use 0 (dry bed) or >= dx"
+                    )
+        else:
+            f = self.flume
+            if dx >= f.depth:
+                raise ValueError(
+                    f"resolution.dx = {dx} must be smaller than flume.depth = {f.depth}"
+                )
+            if f.depth / dx < 4:
+                raise ValueError(
+                    f"resolution.dx = {dx} leaves fewer than 4 particles over flume.depth"
+                    f" = {f.depth}; use dx <= {f.depth / 4:.4g}"
+                )
+        return self
+
+
+# ----------------------------------------------------------------------------- loading
+
+
+def builtin_cases() -> list[str]:
+    """Names of the cases shipped in ``isphflume/cases``."""
+    root = resources.files("isphflume") / "cases"
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def _read_source(source: str | Path) -> dict[str, Any]:
+    """The raw TOML table of a built-in case name or a case file path."""
+    path = Path(source)
+    text: str
+    if str(source) in builtin_cases():
+        text = (resources.files("isphflume") / "cases" / f"{source}.toml").read_text()
+        label = f"built-in case '{source}'"
+    elif path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise CaseError(
+                f"case file '{source}' not found (built-in cases: {', '.join(builtin_cases())})"
+            )
+        text = path.read_text()
+        label = f"case file '{source}'"
+    else:
+        raise CaseError(
+            f"'{source}' is neither a built-in case ({', '.join(builtin_cases())})"
+            " nor a .toml case file"
+        )
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{label} is not valid TOML: {err}") from None
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text  # a bare word: a string
+
+
+def apply_overrides(raw: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
+    """Return a copy of ``raw`` with each ``a.b.c=value`` override set."""
+    out = copy.deepcopy(raw)
+    for item in overrides:
+        if "=" not in item:
+            raise CaseError(f"--set '{item}': expected key=value, e.g. --set time.end=5")
+        key, _, value = item.partition("=")
+        key = key.strip()
+        parts = key.split(".")
+        if not all(parts):
+            raise CaseError(f"--set '{item}': '{key}' is not a key path like time.end")
+        node = out
+        for part in parts[:-1]:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise CaseError(f"--set '{item}': '{part}' is a value, not a table")
+            node = child
+        node[parts[-1]] = _parse_value(value.strip())
+    return out
+
+
+def _format_validation_error(err: ValidationError, raw: dict[str, Any]) -> str:
+    first = err.errors()[0]
+    loc = ".".join(str(p) for p in first["loc"])
+    msg = first["msg"]
+    kind = first["type"]
+    if kind == "extra_forbidden":
+        return f"unknown key '{loc}'"
+    if kind == "missing":
+        return f"missing key '{loc}'"
+    if not loc:  # a relation between keys (model validator)
+        return msg.removeprefix("Value error, ")
+    value = first.get("input")
+    return f"{loc} = {value!r}: {msg.removeprefix('Value error, ').lower()}"
+
+
+def validate(raw: dict[str, Any]) -> Case:
+    """Validate a raw case table; raise :class:`CaseError` with one readable line."""
+    try:
+        case = Case.model_validate(raw)
+    except ValidationError as err:
+        raise CaseError(_format_validation_error(err, raw)) from None
+    for section in ("fluid", "resolution", "time", "output"):
+        for key, value in getattr(case, section).model_dump().items():
+            if isinstance(value, float) and not math.isfinite(value):
+                raise CaseError(f"{section}.{key} = {value}: must be finite")
+    return case
+
+
+def load_case(source: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """Load a built-in case name or a TOML file, apply ``--set`` overrides, validate."""
+    raw = _read_source(source)
+    if not isinstance(raw, dict):
+        raise CaseError(f"case '{source}' must be a TOML table")
+    raw = apply_overrides(raw, overrides)
+    return validate(raw)
+
+
+def to_toml(case: Case) -> str:
+    """The resolved case as TOML text (every value explicit), loadable by :func:`load_case`."""
+    data = case.model_dump(mode="json", exclude={"tank", "dambreak", "flume", "wave"})
+    used = {
+        "hydrostatic": ["tank"],
+        "dambreak": ["tank", "dambreak"],
+        "solitary": ["flume", "wave"],
+    }[case.kind]
+    for section in used:
+        data[section] = getattr(case, section).model_dump(mode="json")
+    lines: list[str] = []
+    tables: list[tuple[str, dict]] = []
+    for key, value in data.items():
+        if isinstance(value, dict):
+            tables.append((key, value))
+        else:
+            lines.append(f"{key} = {_toml_value(value)}")
+    for name, table in tables:
+        lines.append("")
+        lines.append(f"[{name}]")
+        for key, value in table.items():
+            lines.append(f"{key} = {_toml_value(value)}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {value!r} as TOML")
