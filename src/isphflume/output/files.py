@@ -1,0 +1,73 @@
+"""Small, safe file writers: a run folder never holds a half-written file.
+
+Every writer here writes to a temporary file in the destination folder, flushes and
+fsyncs it, then renames it over the destination (``os.replace`` is atomic on POSIX and
+Windows when both paths are on the same file system).  A run killed mid-write leaves
+either the old file or the new one, never a truncated one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["read_json", "to_jsonable", "write_json_atomic", "write_text_atomic"]
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; return the path."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        # Includes KeyboardInterrupt: leave no temporary file behind.
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def to_jsonable(value: Any) -> Any:
+    """``value`` with numpy scalars/arrays, Paths and non-finite floats made JSON-safe.
+
+    NaN and +-inf become ``None`` (JSON ``null``): strict JSON has no NaN.
+    """
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | set | frozenset):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return to_jsonable(value.item())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def write_json_atomic(path: str | Path, data: Any, indent: int = 2) -> Path:
+    """Write ``data`` as JSON to ``path`` atomically (see :func:`to_jsonable`)."""
+    text = json.dumps(to_jsonable(data), indent=indent, allow_nan=False) + "\n"
+    return write_text_atomic(path, text)
+
+
+def read_json(path: str | Path) -> Any:
+    """Read a JSON file."""
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)

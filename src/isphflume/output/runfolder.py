@@ -1,0 +1,97 @@
+"""Run folders: where a run writes, and its log.
+
+A run folder holds ``case.toml``, ``summary.json``, ``run.log``, ``*.vtu``/``*.pvd``,
+``figures/`` and checkpoints.  :func:`prepare_run_folder` never silently mixes two runs
+in one folder: an existing non-empty folder is refused unless ``force=True``, and even
+then only files a run writes are removed; anything else in it is left alone.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+from datetime import datetime
+from pathlib import Path
+
+__all__ = ["RUN_OUTPUTS", "RunFolderError", "prepare_run_folder", "setup_log"]
+
+# Glob patterns of what a run writes; --force removes these and nothing else.
+RUN_OUTPUTS = (
+    "case.toml",
+    "summary.json",
+    "run.log",
+    "*.vtu",
+    "*.pvd",
+    "figures",
+    "checkpoint*",
+    "gauges*",
+    ".*.tmp",
+)
+
+
+class RunFolderError(RuntimeError):
+    """The run folder cannot be used; the message says why and what to do."""
+
+
+def prepare_run_folder(out: str | Path | None, case_name: str, force: bool = False) -> Path:
+    """Create (or clear, with ``force``) the folder a run writes to; return it.
+
+    ``out=None``: a new folder ``./runs/{case_name}-{YYYYmmdd-HHMMSS}`` (with ``-2``,
+    ``-3``, ... appended if that name is taken).  An existing, non-empty ``out`` is an
+    error unless ``force``; with ``force`` the outputs of an earlier run
+    (:data:`RUN_OUTPUTS`) are removed and anything else is kept.
+    """
+    if out is None:
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+        base = Path("runs") / f"{case_name}-{stamp}"
+        folder, k = base, 1
+        while True:
+            try:
+                folder.mkdir(parents=True, exist_ok=False)
+                return folder
+            except FileExistsError:
+                k += 1
+                folder = base.with_name(f"{base.name}-{k}")
+
+    folder = Path(out)
+    if folder.exists() and not folder.is_dir():
+        raise RunFolderError(f"--out '{folder}' is a file, not a folder; pick another --out")
+    if folder.is_dir() and any(folder.iterdir()):
+        if not force:
+            raise RunFolderError(
+                f"run folder '{folder}' already exists and is not empty;"
+                " pass --force to overwrite its run outputs or pick another --out"
+            )
+        _remove_run_outputs(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def _remove_run_outputs(folder: Path) -> None:
+    for pattern in RUN_OUTPUTS:
+        for path in folder.glob(pattern):
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink()
+
+
+def setup_log(folder: str | Path, level: int = logging.INFO) -> logging.Logger:
+    """The ``"isphflume"`` logger, writing to ``folder/run.log``.
+
+    Calling it again (another run in the same process) replaces the file handler this
+    function added before, so messages are never written twice or to an old folder.
+    """
+    logger = logging.getLogger("isphflume")
+    logger.setLevel(level)
+    for handler in list(logger.handlers):
+        if getattr(handler, "_isphflume_run_log", False):
+            logger.removeHandler(handler)
+            handler.close()
+    handler = logging.FileHandler(Path(folder) / "run.log", encoding="utf-8")
+    handler.setFormatter(
+        logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s", "%Y-%m-%d %H:%M:%S")
+    )
+    handler._isphflume_run_log = True  # type: ignore[attr-defined]
+    logger.addHandler(handler)
+    return logger
