@@ -1,0 +1,176 @@
+"""The ``isphflume`` command line.
+
+    isphflume run CASE [--out DIR] [--set key=value]... [--force] [--quiet]
+    isphflume cases
+    isphflume theory ...        (the analytic tools, from isphflume.theory.cli)
+
+Errors a person can fix (a bad case, a bad --set, a run folder in the way) are one line
+``error: ...`` on stderr with exit code 2, like click's own usage errors, and are found
+before anything is written.  A run interrupted with Ctrl-C exits 130 and says where its
+folder is; a run that fails logs the traceback to its ``run.log`` and exits 1.
+"""
+
+from __future__ import annotations
+
+import logging
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from isphflume import __version__
+from isphflume.config import CaseError, builtin_cases, load_case, to_toml
+from isphflume.output.files import write_text_atomic
+from isphflume.output.runfolder import RunFolderError, prepare_run_folder, setup_log
+from isphflume.progress import RunProgress
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    help="ISPH numerical wave flume: run cases, list them, compute wave theory.",
+)
+
+try:
+    from isphflume.theory.cli import app as theory_app
+except ModuleNotFoundError as err:  # the theory CLI is optional until it exists
+    if err.name != "isphflume.theory.cli":
+        raise  # a real import error inside it should be seen, not hidden
+else:
+    app.add_typer(
+        theory_app,
+        name="theory",
+        help="Analytic solitary-wave, wavemaker and dam-break theory.",
+    )
+
+# Summary keys shown after a run, in this order, when present.
+RESULT_KEYS = ("steps", "n_particles", "wall_seconds", "pressure_error_rel", "max_speed")
+
+
+def _fail(message: str, code: int = 2) -> typer.Exit:
+    """Print ``error: message`` as one line on stderr; return the Exit to raise."""
+    typer.echo("error: " + " ".join(str(message).split()), err=True)
+    return typer.Exit(code)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"isphflume {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Show the version."),
+    ] = False,
+) -> None:
+    """ISPH numerical wave flume: run cases, list them, compute wave theory."""
+
+
+@app.command()
+def run(
+    case: Annotated[str, typer.Argument(help="A built-in case name or a .toml case file.")],
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", "-o", help="Run folder (default: a new folder under ./runs)."),
+    ] = None,
+    sets: Annotated[
+        list[str] | None,
+        typer.Option("--set", "-s", help="Override a case value: --set time.end=5 (repeatable)."),
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Reuse a non-empty --out, replacing its run outputs.")
+    ] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+) -> None:
+    """Run a case and write its run folder (case.toml, run.log, snapshots, summary.json)."""
+    # Everything that can be wrong with the input is checked before the folder is touched.
+    try:
+        resolved = load_case(case, sets or [])
+    except CaseError as err:
+        raise _fail(str(err)) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise _fail(f"cannot read case '{case}': {err}") from None
+    try:
+        from isphflume.simulation import run as run_simulation
+    except ImportError as err:
+        raise _fail(f"the solver cannot be loaded ({err})", code=1) from None
+    try:
+        folder = prepare_run_folder(out, resolved.name, force=force)
+    except RunFolderError as err:
+        raise _fail(str(err)) from None
+    except OSError as err:
+        raise _fail(f"cannot create the run folder: {err}") from None
+
+    write_text_atomic(folder / "case.toml", to_toml(resolved))
+    logger = setup_log(folder)
+    logger.info("isphflume %s: case '%s' (%s) in %s", __version__, resolved.name, case, folder)
+    try:
+        with RunProgress(resolved.time.end, enabled=not quiet) as bar:
+            summary = run_simulation(resolved, folder, progress=bar.update, log=logger)
+    except KeyboardInterrupt:
+        logger.warning("interrupted by the user")
+        typer.echo(f"interrupted: the run stopped early; its folder is {folder}", err=True)
+        raise typer.Exit(130) from None
+    except Exception as err:
+        logger.exception("run failed")
+        raise _fail(
+            f"run failed: {type(err).__name__}: {err} (traceback in {folder / 'run.log'})",
+            code=1,
+        ) from None
+    finally:
+        _close_log(logger)
+    typer.echo(_format_result(folder, summary))
+
+
+def _close_log(logger: logging.Logger) -> None:
+    for handler in logger.handlers:
+        handler.flush()
+
+
+def _format_result(folder: Path, summary: dict[str, Any] | None) -> str:
+    summary = summary or {}
+    lines = [f"run folder: {folder}", f"status: {summary.get('status', 'done')}"]
+    for key in RESULT_KEYS:
+        if summary.get(key) is not None:
+            value = summary[key]
+            text = f"{value:.4g}" if isinstance(value, float) else str(value)
+            lines.append(f"{key}: {text}")
+    return "\n".join(lines)
+
+
+def _description(text: str) -> str:
+    """The first sentence of the comment block at the top of a case file."""
+    words: list[str] = []
+    for line in text.splitlines():
+        line = line.strip()
+        if not line.startswith("#"):
+            break
+        words += line.lstrip("#").split()
+    sentence = " ".join(words)
+    end = sentence.find(". ")
+    return sentence if end < 0 else sentence[: end + 1]
+
+
+@app.command()
+def cases() -> None:
+    """List the built-in cases with their one-line description."""
+    names = builtin_cases()
+    width = max((len(n) for n in names), default=0)
+    for name in names:
+        text = (resources.files("isphflume") / "cases" / f"{name}.toml").read_text()
+        typer.echo(f"{name:<{width}}  {_description(text)}".rstrip())
+
+
+def main() -> None:
+    """Console-script entry point (``isphflume``)."""
+    app()
+
+
+if __name__ == "__main__":
+    main()
