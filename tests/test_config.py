@@ -1,0 +1,324 @@
+"""Case files: built-in cases, --set overrides, TOML round trip, one-line errors."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from pydantic import ValidationError
+
+from isphflume import config
+from isphflume.config import Case, CaseError, apply_overrides, load_case, to_toml, validate
+
+SOLITARY = {"name": "solitary", "kind": "solitary", "flume": {"depth": 0.2}, "wave": {}}
+
+
+def all_floats(case: Case) -> list[tuple[str, float]]:
+    out = []
+    for section, table in case.model_dump().items():
+        if isinstance(table, dict):
+            out += [(f"{section}.{k}", v) for k, v in table.items() if isinstance(v, float)]
+    return out
+
+
+# ----------------------------------------------------------------------------- loading
+
+
+def test_builtin_cases_include_the_basics():
+    assert {"hydrostatic", "dambreak"} <= set(config.builtin_cases())
+
+
+@pytest.mark.parametrize("name", config.builtin_cases())
+def test_builtin_case_loads(name):
+    case = load_case(name)
+    assert isinstance(case, Case)
+    assert case.name == name
+    assert case.h == pytest.approx(case.resolution.h_over_dx * case.resolution.dx)
+
+
+def test_solitary_raw_dict_validates():
+    case = validate(SOLITARY)
+    assert case.kind == "solitary" and case.flume.depth == 0.2
+
+
+def test_case_is_frozen():
+    case = load_case("hydrostatic")
+    with pytest.raises(ValidationError, match="frozen"):
+        case.time.end = 3.0
+
+
+# ----------------------------------------------------------------------------- overrides
+
+
+@pytest.mark.parametrize(
+    "item,key,expected",
+    [
+        ("time.end=5", ("time", "end"), 5),
+        ("time.end=2.5", ("time", "end"), 2.5),
+        ("time.end = 1e-1", ("time", "end"), 0.1),
+        ("output.vtk=false", ("output", "vtk"), False),
+        ("output.figures=true", ("output", "figures"), True),
+        ("solver.ppe=cg", ("solver", "ppe"), "cg"),
+        ('solver.ppe="cg"', ("solver", "ppe"), "cg"),
+        ("name=my-run", ("name",), "my-run"),
+        ("resolution.dummy_layers=4", ("resolution", "dummy_layers"), 4),
+    ],
+)
+def test_override_value_types(item, key, expected):
+    raw = apply_overrides({"time": {"end": 1.0}}, [item])
+    node = raw
+    for part in key:
+        node = node[part]
+    assert node == expected and type(node) is type(expected)
+
+
+def test_overrides_reach_the_case_with_schema_types():
+    case = load_case(
+        "hydrostatic",
+        ["time.end=5", "resolution.dummy_layers=4", "output.vtk=false", "solver.ppe=cg"],
+    )
+    assert case.time.end == 5.0 and isinstance(case.time.end, float)
+    assert case.resolution.dummy_layers == 4 and isinstance(case.resolution.dummy_layers, int)
+    assert case.output.vtk is False
+    assert case.solver.ppe == "cg"
+
+
+def test_overrides_do_not_mutate_input_and_apply_in_order():
+    raw = {"time": {"end": 1.0}}
+    out = apply_overrides(raw, ["time.end=2", "time.end=3", "sph.shifting=0.5"])
+    assert raw == {"time": {"end": 1.0}}
+    assert out == {"time": {"end": 3}, "sph": {"shifting": 0.5}}
+
+
+# ----------------------------------------------------------------------------- round trip
+
+
+@pytest.mark.parametrize("name", config.builtin_cases())
+def test_to_toml_round_trips(name, tmp_path: Path):
+    case = load_case(name, ["time.end=0.3", "solver.ppe=cg", "sph.shifting=0.25"])
+    path = tmp_path / "case.toml"
+    path.write_text(to_toml(case))
+    assert load_case(path) == case
+    assert to_toml(load_case(path)) == to_toml(case)
+
+
+def test_to_toml_round_trips_solitary(tmp_path: Path):
+    case = validate(apply_overrides(SOLITARY, ["wave.epsilon=0.4", 'name="a \\"quoted\\" name"']))
+    path = tmp_path / "case.toml"
+    path.write_text(to_toml(case))
+    back = load_case(path)
+    assert back == case and back.name == 'a "quoted" name'
+
+
+# ----------------------------------------------------------------------------- errors
+
+
+BAD_OVERRIDES = {
+    "unknown key": ("hydrostatic", ["tank.bogus=1"], "tank.bogus"),
+    "unknown section": ("hydrostatic", ["nonsense.x=1"], "nonsense"),
+    "wrong type": ("hydrostatic", ["time.end=soon"], "time.end"),
+    "wrong literal": ("hydrostatic", ["solver.ppe=gmres"], "solver.ppe"),
+    "int with fraction": ("hydrostatic", ["resolution.dummy_layers=2.5"], "dummy_layers"),
+    "negative depth": ("hydrostatic", ["tank.water_depth=-1"], "tank.water_depth"),
+    "dx not below depth": ("hydrostatic", ["resolution.dx=0.4"], "resolution.dx"),
+    "dx above depth": ("dambreak", ["resolution.dx=2"], "resolution.dx"),
+    "zero end time": ("hydrostatic", ["time.end=0"], "time.end"),
+    "infinite end time": ("hydrostatic", ["time.end=inf"], "time.end"),
+    "value as table": ("hydrostatic", ["time.end.x=1"], "end"),
+    "no equals": ("hydrostatic", ["time.end"], "key=value"),
+    "empty key part": ("hydrostatic", ["time..end=1"], "time..end"),
+    "unused section": ("hydrostatic", ["wave.epsilon=0.3"], "[wave]"),
+}
+
+
+@pytest.mark.parametrize("source,overrides,needle", BAD_OVERRIDES.values(), ids=BAD_OVERRIDES)
+def test_bad_override_is_one_line_case_error(source, overrides, needle):
+    with pytest.raises(CaseError) as info:
+        load_case(source, overrides)
+    message = str(info.value)
+    assert needle in message
+    assert "\n" not in message
+
+
+@pytest.mark.parametrize(
+    "overrides,needle",
+    [
+        (["flume.depth=-0.2"], "flume.depth"),
+        (["resolution.dx=0.2"], "resolution.dx"),  # dx = depth
+        (["resolution.dx=0.1"], "resolution.dx"),  # 2 particles over the depth
+        (["wave.epsilon=0.9"], "wave.epsilon"),
+        (["tank.length=1"], "[tank]"),
+    ],
+)
+def test_bad_solitary_raw_dict(overrides, needle):
+    with pytest.raises(CaseError) as info:
+        validate(apply_overrides(SOLITARY, overrides))
+    assert needle in str(info.value) and "\n" not in str(info.value)
+
+
+def test_missing_kind():
+    with pytest.raises(CaseError, match="missing key 'kind'"):
+        validate({"name": "x"})
+
+
+def test_missing_file(tmp_path: Path):
+    with pytest.raises(CaseError, match="not found"):
+        load_case(tmp_path / "nope.toml")
+
+
+def test_unknown_name_lists_builtins():
+    with pytest.raises(CaseError, match="hydrostatic"):
+        load_case("no-such-case")
+
+
+def test_malformed_toml(tmp_path: Path):
+    path = tmp_path / "bad.toml"
+    path.write_text('kind = "hydrostatic"\n[tank\n')
+    with pytest.raises(CaseError, match="not valid TOML") as info:
+        load_case(path)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="config.validate checks finiteness only in fluid/resolution/time/output:"
+    " an infinite tank/flume size passes (suggested fix: allow_inf_nan=False on _Section)",
+)
+@pytest.mark.parametrize(
+    "source,override",
+    [("hydrostatic", "tank.length=inf"), ("hydrostatic", "tank.height=1e400")],
+)
+def test_infinite_geometry_rejected(source, override):
+    with pytest.raises(CaseError):
+        load_case(source, [override])
+
+
+# ----------------------------------------------------------------------------- fuzzing
+
+KEY_PATHS = [
+    "name",
+    "kind",
+    "time",
+    "time.end",
+    "time.dt_min",
+    "time.dt_max",
+    "time.cfl",
+    "fluid.density",
+    "fluid.viscosity",
+    "resolution.dx",
+    "resolution.h_over_dx",
+    "resolution.dummy_layers",
+    "solver.ppe",
+    "solver.rtol",
+    "solver.maxiter",
+    "sph.free_surface_threshold",
+    "sph.wall_slip",
+    "output.vtk",
+    "output.snapshot_interval",
+    "tank",
+    "tank.length",
+    "tank.water_depth",
+    "dambreak.column_width",
+    "dambreak.downstream_depth",
+    "flume.depth",
+    "wave.epsilon",
+    "wave.order",
+]
+VALUES = st.one_of(
+    st.sampled_from(
+        [
+            "0",
+            "-1",
+            "1e400",
+            "-1e400",
+            "nan",
+            "inf",
+            "true",
+            "[]",
+            "{}",
+            '""',
+            "1979-05-27",
+            "0.0001",
+            "1e-12",
+            "3",
+            "cg",
+            "amg",
+            "solitary",
+            "[1, 2]",
+            "{ a = 1 }",
+            '"',
+            "=",
+            "",
+        ]
+    ),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-(10**20), 10**20).map(str),
+    st.text(max_size=12),
+)
+KEYS = st.one_of(
+    st.sampled_from(KEY_PATHS),
+    st.lists(
+        st.sampled_from(["time", "end", "tank", "x", "", "flume", "0"]), min_size=1, max_size=4
+    ).map(".".join),
+    st.text(max_size=12),
+)
+ITEMS = st.one_of(
+    st.tuples(KEYS, VALUES).map(lambda kv: f"{kv[0]}={kv[1]}"),
+    st.text(max_size=20),  # anything at all, with or without '='
+)
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    source=st.sampled_from(["hydrostatic", "dambreak", "solitary"]),
+    overrides=st.lists(ITEMS, max_size=4),
+)
+def test_fuzzed_overrides_give_case_or_case_error(source, overrides):
+    raw = SOLITARY if source == "solitary" else config._read_source(source)
+    try:
+        case = validate(apply_overrides(raw, overrides))
+    except CaseError as err:
+        message = str(err)
+        assert message
+        if not any("\n" in item for item in overrides):
+            assert "\n" not in message  # one line (a --set error may quote a multi-line item)
+        return
+    assert isinstance(case, Case)
+    for key in ("fluid", "resolution", "time", "output"):
+        for name, value in all_floats(case):
+            if name.startswith(key + "."):
+                assert math.isfinite(value), name
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    raw=st.recursive(
+        st.one_of(st.none(), st.booleans(), st.integers(), st.floats(), st.text(max_size=8)),
+        lambda children: st.one_of(
+            st.lists(children, max_size=3),
+            st.dictionaries(
+                st.sampled_from(["kind", "time", "end", "tank", "name", "x"]), children, max_size=4
+            ),
+        ),
+        max_leaves=12,
+    )
+)
+def test_fuzzed_raw_tables_give_case_or_case_error(raw):
+    if not isinstance(raw, dict):
+        raw = {"kind": "hydrostatic", "time": raw}
+    try:
+        validate(raw)
+    except CaseError:
+        pass
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="pydantic's lax mode turns true into 1.0 (suggested fix: strict=True on _Section)",
+)
+def test_bool_is_not_a_number():
+    with pytest.raises(CaseError, match="time.end"):
+        load_case("hydrostatic", ["time.end=true"])
