@@ -234,6 +234,43 @@ def test_theory_is_mounted_when_present():
     assert result.exit_code == 0, result.output
 
 
+def fresh_app_with_theory(monkeypatch, module):
+    import typer
+
+    from isphflume import cli
+
+    monkeypatch.setitem(sys.modules, "isphflume.theory.cli", module)
+    target = typer.Typer(no_args_is_help=True, add_completion=False)
+    target.command()(cli.cases)
+    cli._mount_theory(target)
+    return target
+
+
+def test_theory_app_is_mounted(monkeypatch):
+    import typer
+
+    module = types.ModuleType("isphflume.theory.cli")
+    module.app = typer.Typer()
+
+    @module.app.command()
+    def solitary(depth: float = 0.2) -> None:
+        typer.echo(f"C for h={depth}")
+
+    result = runner.invoke(
+        fresh_app_with_theory(monkeypatch, module), ["theory", "solitary", "--depth", "0.3"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "C for h=0.3" in result.stdout
+
+
+def test_broken_theory_module_does_not_break_the_cli(monkeypatch):
+    broken = types.ModuleType("isphflume.theory.cli")  # no `app`: the import fails
+    target = fresh_app_with_theory(monkeypatch, broken)
+    assert runner.invoke(target, ["cases"]).exit_code == 0
+    line = assert_one_line_error(runner.invoke(target, ["theory", "solitary", "--x", "1"]), 1)
+    assert "theory commands cannot be loaded" in line
+
+
 def test_real_process_error_is_one_line(tmp_path):
     """Outside CliRunner: the console script's stderr and exit code."""
     proc = subprocess.run(

@@ -34,17 +34,35 @@ app = typer.Typer(
     help="ISPH numerical wave flume: run cases, list them, compute wave theory.",
 )
 
-try:
-    from isphflume.theory.cli import app as theory_app
-except ModuleNotFoundError as err:  # the theory CLI is optional until it exists
-    if err.name != "isphflume.theory.cli":
-        raise  # a real import error inside it should be seen, not hidden
-else:
-    app.add_typer(
-        theory_app,
-        name="theory",
-        help="Analytic solitary-wave, wavemaker and dam-break theory.",
+THEORY_HELP = "Analytic solitary-wave, wavemaker and dam-break theory."
+
+
+def _mount_theory(target: typer.Typer) -> None:
+    """Add ``isphflume theory`` from :mod:`isphflume.theory.cli`, if it can be loaded.
+
+    Absent module: no ``theory`` command.  A module that fails to import: a ``theory``
+    command that reports why (the other commands keep working).
+    """
+    try:
+        from isphflume.theory.cli import app as theory_app
+    except ModuleNotFoundError as err:
+        if err.name == "isphflume.theory.cli":
+            return
+        reason = f"{type(err).__name__}: {err}"
+    except Exception as err:  # a broken theory module must not break `isphflume run`
+        reason = f"{type(err).__name__}: {err}"
+    else:
+        target.add_typer(theory_app, name="theory", help=THEORY_HELP)
+        return
+
+    @target.command(
+        "theory",
+        help=THEORY_HELP + " (unavailable: it failed to load)",
+        context_settings={"allow_extra_args": True, "ignore_unknown_options": True},
     )
+    def theory_unavailable() -> None:
+        raise _fail(f"the theory commands cannot be loaded: {reason}", code=1)
+
 
 # Summary keys shown after a run, in this order, when present.
 RESULT_KEYS = ("steps", "n_particles", "wall_seconds", "pressure_error_rel", "max_speed")
@@ -165,6 +183,9 @@ def cases() -> None:
     for name in names:
         text = (resources.files("isphflume") / "cases" / f"{name}.toml").read_text()
         typer.echo(f"{name:<{width}}  {_description(text)}".rstrip())
+
+
+_mount_theory(app)
 
 
 def main() -> None:
