@@ -1,0 +1,35 @@
+"""Analytic theory the flume is measured against (no matplotlib here; see isphflume.plots).
+
+* :mod:`isphflume.theory.solitary` -- first- and third-order (Grimshaw) solitary waves,
+  Stokes' decay relation, exact Froude numbers.
+* :mod:`isphflume.theory.wavemaker` -- Goring's piston-paddle motion.
+* :mod:`isphflume.theory.dambreak` -- Ritter and Stoker dam breaks, Martin & Moyce data.
+* :mod:`isphflume.theory.cli` -- the ``isphflume theory`` commands.
+"""
+
+from isphflume.theory.dambreak import (
+    MARTIN_MOYCE_FRONT,
+    martin_moyce_front,
+    ritter_depth,
+    ritter_front,
+    stoker_depth,
+    stoker_front,
+    stoker_state,
+)
+from isphflume.theory.solitary import EXACT_FROUDE, SolitaryWave, stokes_decay
+from isphflume.theory.wavemaker import PaddleMotion, paddle_motion
+
+__all__ = [
+    "EXACT_FROUDE",
+    "MARTIN_MOYCE_FRONT",
+    "PaddleMotion",
+    "SolitaryWave",
+    "martin_moyce_front",
+    "paddle_motion",
+    "ritter_depth",
+    "ritter_front",
+    "stoker_depth",
+    "stoker_front",
+    "stoker_state",
+    "stokes_decay",
+]
