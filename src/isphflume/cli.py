@@ -12,7 +12,6 @@ folder is; a run that fails logs the traceback to its ``run.log`` and exits 1.
 
 from __future__ import annotations
 
-import logging
 from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
@@ -125,9 +124,14 @@ def run(
     except OSError as err:
         raise _fail(f"cannot create the run folder: {err}") from None
 
-    write_text_atomic(folder / "case.toml", to_toml(resolved))
-    logger = setup_log(folder)
+    try:
+        write_text_atomic(folder / "case.toml", to_toml(resolved))
+        logger = setup_log(folder)
+    except OSError as err:
+        raise _fail(f"cannot write to the run folder '{folder}': {err}", code=1) from None
     logger.info("isphflume %s: case '%s' (%s) in %s", __version__, resolved.name, case, folder)
+    if sets:
+        logger.info("overrides: %s", " ".join(sets))
     try:
         with RunProgress(resolved.time.end, enabled=not quiet) as bar:
             summary = run_simulation(resolved, folder, progress=bar.update, log=logger)
@@ -141,14 +145,7 @@ def run(
             f"run failed: {type(err).__name__}: {err} (traceback in {folder / 'run.log'})",
             code=1,
         ) from None
-    finally:
-        _close_log(logger)
     typer.echo(_format_result(folder, summary))
-
-
-def _close_log(logger: logging.Logger) -> None:
-    for handler in logger.handlers:
-        handler.flush()
 
 
 def _format_result(folder: Path, summary: dict[str, Any] | None) -> str:
