@@ -17,10 +17,13 @@ SOLITARY = {"name": "solitary", "kind": "solitary", "flume": {"depth": 0.2}, "wa
 
 
 def all_floats(case: Case) -> list[tuple[str, float]]:
+    """Every float of the case, list entries included, as (key, value)."""
     out = []
     for section, table in case.model_dump().items():
         if isinstance(table, dict):
-            out += [(f"{section}.{k}", v) for k, v in table.items() if isinstance(v, float)]
+            for k, v in table.items():
+                values = v if isinstance(v, list) else [v]
+                out += [(f"{section}.{k}", x) for x in values if isinstance(x, float)]
     return out
 
 
@@ -182,18 +185,54 @@ def test_malformed_toml(tmp_path: Path):
     assert "\n" not in str(info.value)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="config.validate checks finiteness only in fluid/resolution/time/output:"
-    " an infinite tank/flume size passes (suggested fix: allow_inf_nan=False on _Section)",
-)
 @pytest.mark.parametrize(
-    "source,override",
-    [("hydrostatic", "tank.length=inf"), ("hydrostatic", "tank.height=1e400")],
+    "source,override,key",
+    [
+        ("hydrostatic", "tank.length=inf", "tank.length"),
+        ("hydrostatic", "tank.height=1e400", "tank.height"),  # TOML reads 1e400 as inf
+        ("dambreak", "dambreak.column_width=nan", "dambreak.column_width"),
+        ("hydrostatic", "solver.rtol=-inf", "solver.rtol"),
+        ("hydrostatic", "sph.shifting=nan", "sph.shifting"),
+    ],
 )
-def test_infinite_geometry_rejected(source, override):
-    with pytest.raises(CaseError):
+def test_infinite_geometry_rejected(source, override, key):
+    with pytest.raises(CaseError) as info:
         load_case(source, [override])
+    message = str(info.value)
+    assert message.startswith(f"{key} = ") and "finite" in message and "\n" not in message
+
+
+@pytest.mark.parametrize(
+    "override", ["flume.depth=inf", "wave.epsilon=nan", "flume.length_factor=1e400"]
+)
+def test_infinite_solitary_values_rejected(override):
+    key = override.partition("=")[0]
+    with pytest.raises(CaseError, match=f"^{key} = .*finite"):
+        validate(apply_overrides(SOLITARY, [override]))
+
+
+# ----------------------------------------------------------------------------- --set parsing
+
+
+@pytest.mark.parametrize(
+    "value", ['1\nname="x"', "1\n[tank]\nlength = 3", '"a"\nkind = "dambreak"']
+)
+def test_override_with_a_second_toml_value_is_an_error(value):
+    with pytest.raises(CaseError, match="more than one TOML value") as info:
+        apply_overrides({}, [f"time.end={value}"])
+    assert "\n" not in str(info.value)  # the value is quoted with repr
+
+
+@pytest.mark.parametrize(
+    "text,expected",
+    [
+        ("[1,\n 2]", [1, 2]),  # one value over two lines is fine
+        ("5 # a comment", 5),
+        ("cg", "cg"),  # a bare word is a string
+    ],
+)
+def test_parse_value_single_value(text, expected):
+    assert config._parse_value(text) == expected
 
 
 # ----------------------------------------------------------------------------- fuzzing
@@ -226,6 +265,9 @@ KEY_PATHS = [
     "flume.depth",
     "wave.epsilon",
     "wave.order",
+    "measure.gauges",
+    "measure.snapshot_times",
+    "measure.profile_time",
 ]
 VALUES = st.one_of(
     st.sampled_from(
@@ -287,10 +329,9 @@ def test_fuzzed_overrides_give_case_or_case_error(source, overrides):
             assert "\n" not in message  # one line (a --set error may quote a multi-line item)
         return
     assert isinstance(case, Case)
-    for key in ("fluid", "resolution", "time", "output"):
-        for name, value in all_floats(case):
-            if name.startswith(key + "."):
-                assert math.isfinite(value), name
+    for name, value in all_floats(case):  # every section, list entries included
+        assert math.isfinite(value), name
+    assert all(type(v) is not bool for _, v in all_floats(case))
 
 
 @settings(max_examples=200, deadline=None)
@@ -315,10 +356,156 @@ def test_fuzzed_raw_tables_give_case_or_case_error(raw):
         pass
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="pydantic's lax mode turns true into 1.0 (suggested fix: strict=True on _Section)",
+@pytest.mark.parametrize(
+    "override",
+    ["time.end=true", "fluid.density=false", "resolution.dummy_layers=true", "solver.maxiter=true"],
 )
-def test_bool_is_not_a_number():
-    with pytest.raises(CaseError, match="time.end"):
-        load_case("hydrostatic", ["time.end=true"])
+def test_bool_is_not_a_number(override):
+    key = override.partition("=")[0]
+    with pytest.raises(CaseError, match=f"^{key} = (True|False): input should be a valid"):
+        load_case("hydrostatic", [override])
+
+
+def test_number_is_not_a_bool():
+    with pytest.raises(CaseError, match="^output.vtk = 1: input should be a valid boolean"):
+        load_case("hydrostatic", ["output.vtk=1"])
+
+
+def test_int_is_accepted_for_a_float():
+    case = load_case("hydrostatic", ["time.end=5", "fluid.density=998"])
+    assert case.time.end == 5.0 and type(case.time.end) is float
+    assert case.fluid.density == 998.0 and type(case.fluid.density) is float
+
+
+@pytest.mark.parametrize("value", ["2.0", "4.0"])
+def test_float_is_not_accepted_for_an_int(value, tmp_path: Path):
+    with pytest.raises(CaseError) as info:
+        load_case("hydrostatic", [f"resolution.dummy_layers={value}"])
+    assert str(info.value) == f"resolution.dummy_layers = {value}: input should be a valid integer"
+    path = tmp_path / "case.toml"  # the same from a case file
+    path.write_text(f'kind = "hydrostatic"\n[resolution]\ndummy_layers = {value}\n')
+    with pytest.raises(CaseError, match="resolution.dummy_layers = .*valid integer"):
+        load_case(path)
+
+
+def test_numeric_string_is_not_a_number():
+    with pytest.raises(CaseError, match="^time.end = '5': input should be a valid number"):
+        load_case("hydrostatic", ['time.end="5"'])
+
+
+# ----------------------------------------------------------------------------- [measure]
+
+
+def test_measure_defaults():
+    m = validate(SOLITARY).measure
+    assert m.gauges == [2.0, 4.0, 6.0, 8.0]
+    assert m.snapshot_times == [1.0, 3.0, 5.0]
+    assert m.profile_stations == [2.0, 3.0]
+    assert m.profile_time == 1.5 and m.reflection_cutoff is True
+
+
+def test_measure_ints_become_floats():
+    m = validate(apply_overrides(SOLITARY, ["measure.gauges=[1, 2.5, 3]"])).measure
+    assert m.gauges == [1.0, 2.5, 3.0] and all(type(g) is float for g in m.gauges)
+
+
+BAD_MEASURE = {
+    "not sorted": (["measure.gauges=[4, 2]"], "measure.gauges = [4, 2]: entries must be strictly"),
+    "repeated": (["measure.profile_stations=[2, 2]"], "measure.profile_stations = [2, 2]: entries"),
+    "negative gauge": (
+        ["measure.gauges=[-1, 2]"],
+        "measure.gauges = [-1, 2]: every entry must be >= 0",
+    ),
+    "zero time": (
+        ["measure.snapshot_times=[0, 1]"],
+        "measure.snapshot_times = [0, 1]: every entry must be > 0",
+    ),
+    "infinite entry": (
+        ["measure.gauges=[1, inf]"],
+        "measure.gauges.1 = inf: input should be a finite",
+    ),
+    "nan entry": (
+        ["measure.snapshot_times=[nan]"],
+        "measure.snapshot_times.0 = nan: input should be a finite",
+    ),
+    "bool entry": (
+        ["measure.gauges=[true]"],
+        "measure.gauges.0 = True: input should be a valid number",
+    ),
+    "scalar": (["measure.gauges=2"], "measure.gauges = 2: input should be a valid list"),
+    "profile time": (
+        ["measure.profile_time=0"],
+        "measure.profile_time = 0: input should be greater",
+    ),
+    "cutoff": (
+        ["measure.reflection_cutoff=1"],
+        "measure.reflection_cutoff = 1: input should be a valid boolean",
+    ),
+    "unknown": (["measure.probes=[1]"], "unknown key 'measure.probes'"),
+    # the channel is flume.length_factor * flume.depth = 50 * 0.2 = 10 m long
+    "gauge past the far wall": (
+        ["measure.gauges=[2, 10]"],
+        "measure.gauges = [2.0, 10.0]: every entry must lie inside the channel,"
+        " < flume.length_factor * flume.depth = 10 m",
+    ),
+    "station past the far wall": (
+        ["flume.length_factor=10", "measure.gauges=[1]", "measure.profile_stations=[1, 2.5]"],
+        "measure.profile_stations = [1.0, 2.5]: every entry must lie inside the channel,"
+        " < flume.length_factor * flume.depth = 2 m",
+    ),
+    "default gauges past a short channel": (
+        ["flume.length_factor=30"],
+        "measure.gauges = [2.0, 4.0, 6.0, 8.0]",
+    ),
+}
+
+
+@pytest.mark.parametrize("overrides,needle", BAD_MEASURE.values(), ids=BAD_MEASURE)
+def test_bad_measure(overrides, needle):
+    with pytest.raises(CaseError) as info:
+        validate(apply_overrides(SOLITARY, overrides))
+    assert str(info.value).startswith(needle) and "\n" not in str(info.value)
+
+
+def test_measure_inside_the_channel_is_fine():
+    case = validate(apply_overrides(SOLITARY, ["measure.gauges=[0, 9.99]", "measure.gauges=[]"]))
+    assert case.measure.gauges == []
+    case = validate(apply_overrides(SOLITARY, ["measure.profile_stations=[0, 9.99]"]))
+    assert case.measure.profile_stations == [0.0, 9.99]
+
+
+@pytest.mark.parametrize("source", ["hydrostatic", "dambreak"])
+def test_measure_is_only_for_solitary(source):
+    with pytest.raises(CaseError, match=r"^\[measure\] is not used by a case of kind"):
+        load_case(source, ["measure.profile_time=2"])
+
+
+def test_to_toml_round_trips_solitary_measure(tmp_path: Path):
+    raw = {
+        "name": "solitary-measure",
+        "kind": "solitary",
+        "flume": {"depth": 0.5, "length_factor": 40.0},
+        "wave": {"epsilon": 0.2, "order": 1},
+        "measure": {
+            "gauges": [0, 1.5, 7.25, 19.5],
+            "snapshot_times": [0.5, 2],
+            "profile_stations": [],
+            "profile_time": 3,
+            "reflection_cutoff": False,
+        },
+    }
+    case = validate(raw)
+    text = to_toml(case)
+    assert "[measure]" in text and "gauges = [0.0, 1.5, 7.25, 19.5]" in text
+    assert "profile_stations = []" in text and "reflection_cutoff = false" in text
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    back = load_case(path)
+    assert back == case and back.measure.snapshot_times == [0.5, 2.0]
+    assert to_toml(back) == text
+
+
+@pytest.mark.parametrize("name", config.builtin_cases())
+def test_to_toml_writes_measure_only_for_solitary(name):
+    assert "[measure]" not in to_toml(load_case(name))
+    assert "[measure]" in to_toml(validate(SOLITARY))

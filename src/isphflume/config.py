@@ -7,19 +7,32 @@ non-physical values are errors that name the key, the value and what is allowed
 (the CLI's ``--set``); the value is parsed as TOML, so ``--set time.end=5`` gives a
 float and ``--set solver.ppe="cg"`` or ``--set solver.ppe=cg`` a string.
 
+Every number must be finite (``inf``, ``nan`` and ``1e400`` are errors).  The sections are
+validated in pydantic's strict mode: a boolean is never a number (``--set time.end=true``
+is an error, not 1.0), an integer is accepted where a float is expected (``time.end = 5``),
+but a float is not accepted where an integer is expected (``dummy_layers = 2.0`` is an
+error: write ``2``).
+
 Units are SI throughout: metres, seconds, kilograms.
 """
 
 from __future__ import annotations
 
 import copy
-import math
 import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 __all__ = [
     "Case",
@@ -36,7 +49,9 @@ class CaseError(ValueError):
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: no bool -> number, no str -> number and no float -> int coercion (an int is
+    # still a valid float); allow_inf_nan=False: every float field must be finite.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class Fluid(_Section):
@@ -129,6 +144,39 @@ class Wave(_Section):
     )
 
 
+class Measure(_Section):
+    """What the solitary-wave case records besides the fields (gauges, snapshots, profiles)."""
+
+    gauges: list[float] = Field(
+        [2.0, 4.0, 6.0, 8.0],
+        description="wave-gauge positions, m from the paddle's initial position (ascending)",
+    )
+    snapshot_times: list[float] = Field(
+        [1.0, 3.0, 5.0], description="times of the free-surface snapshots, s (ascending)"
+    )
+    profile_stations: list[float] = Field(
+        [2.0, 3.0],
+        description="velocity-profile stations, m from the paddle's initial position (ascending)",
+    )
+    profile_time: float = Field(1.5, gt=0, description="time of the velocity profiles, s")
+    reflection_cutoff: bool = Field(
+        True, description="stop gauge records when the wave reflected at the far wall returns"
+    )
+
+    @field_validator("gauges", "snapshot_times", "profile_stations")
+    @classmethod
+    def _ascending(cls, values: list[float], info: ValidationInfo) -> list[float]:
+        # entries are finite already (allow_inf_nan=False reaches list items)
+        if info.field_name == "snapshot_times":
+            if any(v <= 0 for v in values):
+                raise ValueError("every entry must be > 0 s")
+        elif any(v < 0 for v in values):
+            raise ValueError("every entry must be >= 0 m")
+        if any(b <= a for a, b in zip(values, values[1:], strict=False)):
+            raise ValueError("entries must be strictly ascending")
+        return values
+
+
 class Case(BaseModel):
     """A validated case: what to run, at what resolution, for how long."""
 
@@ -146,6 +194,7 @@ class Case(BaseModel):
     dambreak: DamBreak = DamBreak()
     flume: Flume = Flume()
     wave: Wave = Wave()
+    measure: Measure = Measure()
 
     @property
     def h(self) -> float:
@@ -157,9 +206,9 @@ class Case(BaseModel):
         used = {
             "hydrostatic": {"tank"},
             "dambreak": {"tank", "dambreak"},
-            "solitary": {"flume", "wave"},
+            "solitary": {"flume", "wave", "measure"},
         }[self.kind]
-        for section in ("tank", "dambreak", "flume", "wave"):
+        for section in _KIND_SECTIONS:
             if section in self.model_fields_set and section not in used:
                 raise ValueError(
                     f"[{section}] is not used by a case of kind '{self.kind}'"
@@ -218,7 +267,19 @@ class Case(BaseModel):
                     f"resolution.dx = {dx} leaves fewer than 4 particles over flume.depth"
                     f" = {f.depth}; use dx <= {f.depth / 4:.4g}"
                 )
+            channel = f.length_factor * f.depth
+            for key in ("gauges", "profile_stations"):
+                values = getattr(self.measure, key)
+                if values and values[-1] >= channel:
+                    raise ValueError(
+                        f"measure.{key} = {values}: every entry must lie inside the channel,"
+                        f" < flume.length_factor * flume.depth = {channel:g} m"
+                    )
         return self
+
+
+#: Sections that only some kinds of case use (see ``Case._relations`` and :func:`to_toml`).
+_KIND_SECTIONS = ("tank", "dambreak", "flume", "wave", "measure")
 
 
 # ----------------------------------------------------------------------------- loading
@@ -256,10 +317,20 @@ def _read_source(source: str | Path) -> dict[str, Any]:
 
 
 def _parse_value(text: str) -> Any:
+    """One TOML value, or ``text`` itself if it is not TOML (a bare word: a string).
+
+    Raises :class:`CaseError` if ``text`` holds more than one value (e.g. ``1\nname="x"``,
+    which TOML would read as a second key that would silently be dropped).
+    """
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        table = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
-        return text  # a bare word: a string
+        return text
+    if set(table) != {"v"}:
+        raise CaseError(
+            f"--set value {text!r} is more than one TOML value; give one value per --set"
+        )
+    return table["v"]
 
 
 def apply_overrides(raw: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
@@ -304,11 +375,7 @@ def validate(raw: dict[str, Any]) -> Case:
         case = Case.model_validate(raw)
     except ValidationError as err:
         raise CaseError(_format_validation_error(err, raw)) from None
-    for section in ("fluid", "resolution", "time", "output"):
-        for key, value in getattr(case, section).model_dump().items():
-            if isinstance(value, float) and not math.isfinite(value):
-                raise CaseError(f"{section}.{key} = {value}: must be finite")
-    return case
+    return case  # every float is finite: allow_inf_nan=False on the sections
 
 
 def load_case(source: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
@@ -322,11 +389,11 @@ def load_case(source: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
 
 def to_toml(case: Case) -> str:
     """The resolved case as TOML text (every value explicit), loadable by :func:`load_case`."""
-    data = case.model_dump(mode="json", exclude={"tank", "dambreak", "flume", "wave"})
+    data = case.model_dump(mode="json", exclude=set(_KIND_SECTIONS))
     used = {
         "hydrostatic": ["tank"],
         "dambreak": ["tank", "dambreak"],
-        "solitary": ["flume", "wave"],
+        "solitary": ["flume", "wave", "measure"],
     }[case.kind]
     for section in used:
         data[section] = getattr(case, section).model_dump(mode="json")
