@@ -57,14 +57,17 @@ EPSILON_SERIES_RANGE = 0.5
 
 #: Exact (fully nonlinear, irrotational) solitary waves: columns eps = H/h, Froude number
 #: F = C/sqrt(gh), and the outskirts decay coefficient beta h from Stokes' relation (eq. 25)
-#: with that F. Computed for this project (not copied from a table) with the
-#: Babenko-equation / Petviashvili-iteration method of Clamond & Dutykh, "Efficient
-#: computation of steady solitary gravity waves", Wave Motion 51 (2014) 86-99
-#: (arXiv:1302.1812), pseudo-spectral with 8192 modes and iteration tolerance 1e-14, F found by
-#: root-finding max(eta)/h = eps; doubling the modes changes eta_max by < 1e-12. Quoted
-#: to 10 digits; the method is ~15-digit accurate per its authors. These are the same exact
-#: waves that Byatt-Smith & Longuet-Higgins (1976), Proc. R. Soc. A 350, 175-189, computed
-#: and that Farhadi et al. (2016) plot as stars in fig. 13.
+#: with that F. Produced by ``validation/exact_solitary.py`` (run it to regenerate or extend
+#: the table; it also prints eps = 0.15, 0.25, ...): the Babenko equation solved by
+#: Petviashvili iterations, pseudo-spectral with 8192 modes and iteration tolerance 1e-14,
+#: F root-found so that max(eta)/h = eps -- the method of Clamond & Dutykh, "Fast accurate
+#: computation of the fully nonlinear solitary surface gravity waves", Computers & Fluids 84
+#: (2013) 35-38 (arXiv:1302.1812), and "Efficient computation of steady solitary gravity
+#: waves", Wave Motion 51 (2014) 86-99. Not copied from a table. The script reproduces these
+#: 10-digit values to < 5e-11 (rounding), and doubling the modes leaves them unchanged; the
+#: method is ~15-digit accurate per its authors. These are the same exact waves that
+#: Byatt-Smith & Longuet-Higgins (1976), Proc. R. Soc. A 350, 175-189, computed and that
+#: Farhadi et al. (2016) plot as stars in fig. 13.
 EXACT_FROUDE = np.array(
     [
         # eps, F, beta h
