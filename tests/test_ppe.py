@@ -1,0 +1,132 @@
+"""The PPE (eq. 19) assembled by ``ppe.assemble`` and solved by ``PressureSolver``.
+
+Manufactured problem: a square lattice patch of fluid particles whose outer ring is
+Dirichlet (p = 0).  Take p_exact = P sin(pi x/L) sin(pi z/L) with the ring values set to
+zero, and the right-hand side -(discrete Laplacian of p_exact) from
+``operators.laplacian`` (eq. 19, the operator the matrix is built from).  Then p_exact
+is the exact solution of the *discrete* system, so the solve must reproduce it to the
+solver's tolerance, not to a discretisation error: with rtol = 1e-8 and this small,
+well-conditioned matrix (condition number 166) the measured error is 1e-10 to 3e-9
+relative, so 1e-6 leaves a wide margin.
+"""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from isphflume.particles import FLUID
+from isphflume.sph import operators as op
+from isphflume.sph.neighbours import find_neighbours
+from isphflume.sph.ppe import PPESolveError, PressureSolver, assemble
+
+DX = 0.01
+P = 1.0e3  # Pa
+
+
+def _problem(n, ratio=1.3, all_dirichlet=False):
+    h = ratio * DX
+    length = n * DX
+    k = (np.arange(n) + 0.5) * DX
+    xx, zz = np.meshgrid(k, k)
+    x, z = xx.ravel(), zz.ravel()
+    m = x.size
+    active = np.ones(m, bool)
+    vol = np.full(m, DX * DX)
+    link = np.arange(m)
+    kind = np.full(m, FLUID, dtype=np.int8)
+    eta2 = 0.01 * h * h
+    nb = find_neighbours(x, z, active, h)
+    ring = (x < DX) | (x > length - DX) | (z < DX) | (z > length - DX)
+    dirichlet = np.ones(m, bool) if all_dirichlet else ring
+    p_exact = P * np.sin(np.pi * x / length) * np.sin(np.pi * z / length)
+    p_exact[dirichlet] = 0.0
+    lap = op.laplacian(
+        nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, vol, p_exact, link, eta2, active
+    )
+    if all_dirichlet:
+        lap = np.random.default_rng(0).normal(size=m)  # ignored by Dirichlet rows
+    zeros = np.zeros(m)
+    a, b = assemble(
+        nb=nb, vol=vol, link=link, kind=kind, unknown=np.arange(m), dirichlet=dirichlet,
+        eta2=eta2, source=-lap, offset=zeros, accel=(zeros, zeros), rho=1000.0, h=h,
+    )  # fmt: skip
+    return a, b, p_exact, dirichlet
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return _problem(32)
+
+
+COMBOS = [(m, pc) for m in ("cg", "bicgstab") for pc in ("jacobi", "amg")]
+
+
+def test_matrix_is_symmetric_m_matrix(problem):
+    a, b, p_exact, dirichlet = problem
+    a = a.copy()
+    a.sum_duplicates()
+    assert abs(a - a.T).max() < 1e-12 * abs(a).max()
+    d = a.diagonal()
+    assert np.all(d > 0)
+    off = a - sp.diags(d)
+    assert off.max() <= 0.0  # off-diagonal entries are -c_ij <= 0
+    # a Dirichlet row is its diagonal alone, with a zero right-hand side
+    rows = np.flatnonzero(dirichlet)
+    assert np.all(np.diff(a.indptr)[rows] == 1) and np.all(b[rows] == 0.0)
+    # A p_exact = b exactly (to round-off): the manufactured solution is the discrete one
+    np.testing.assert_allclose(a @ p_exact, b, atol=1e-10 * np.abs(b).max())
+
+
+@pytest.mark.parametrize("method, preconditioner", COMBOS)
+def test_manufactured_solution(problem, method, preconditioner):
+    a, b, p_exact, _ = problem
+    solver = PressureSolver(method=method, preconditioner=preconditioner)
+    p, info = solver.solve(a, b, np.zeros_like(b))
+    assert np.max(np.abs(p - p_exact)) < 1e-6 * np.max(np.abs(p_exact))
+    assert info.iterations >= 1
+    assert info.residual < solver.rtol
+    assert info.residual == pytest.approx(np.linalg.norm(b - a @ p) / np.linalg.norm(b), rel=1e-6)
+    assert solver.builds == (1 if preconditioner == "amg" else 0)
+
+
+@pytest.mark.parametrize("method", ["cg", "bicgstab"])
+def test_amg_needs_fewer_iterations_than_jacobi(problem, method):
+    # measured on the 32 x 32 patch: cg 34 (jacobi) vs 10 (amg), bicgstab 25 vs 5
+    a, b, _, _ = problem
+    _, jac = PressureSolver(method, "jacobi").solve(a, b, np.zeros_like(b))
+    _, amg = PressureSolver(method, "amg").solve(a, b, np.zeros_like(b))
+    assert jac.iterations > amg.iterations
+
+
+@pytest.mark.parametrize("method, preconditioner", COMBOS)
+def test_warm_start_from_the_solution(problem, method, preconditioner):
+    a, b, p_exact, _ = problem
+    _, info = PressureSolver(method, preconditioner).solve(a, b, p_exact.copy())
+    assert info.iterations <= 1
+    assert info.residual < 1e-8
+
+
+def test_amg_hierarchy_is_reused():
+    a, b, p_exact, _ = _problem(24)
+    solver = PressureSolver("bicgstab", "amg")
+    for _ in range(3):
+        p, info = solver.solve(a, b, np.zeros_like(b))
+    assert solver.builds == 1 and not info.rebuilt
+    assert np.max(np.abs(p - p_exact)) < 1e-6 * P
+
+
+def test_dirichlet_only_system_returns_zeros():
+    a, b, _, _ = _problem(10, all_dirichlet=True)
+    assert np.all(b == 0.0)
+    for method, preconditioner in COMBOS:
+        p, info = PressureSolver(method, preconditioner).solve(a, b, np.ones_like(b))
+        assert np.all(p == 0.0)
+        assert info.iterations == 0 and info.residual == 0.0
+
+
+@pytest.mark.parametrize("method, preconditioner", COMBOS)
+def test_iteration_limit_raises(problem, method, preconditioner):
+    a, b, _, _ = problem
+    solver = PressureSolver(method, preconditioner, maxiter=1)
+    with pytest.raises(PPESolveError, match="did not converge"):
+        solver.solve(a, b, np.zeros_like(b))
