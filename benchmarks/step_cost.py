@@ -10,7 +10,9 @@ particle count (fluid + wall + dummy) is closest to the size asked for; dx = 0.0
 h = 1.3 dx, all other Physics and PressureSolver settings their defaults.  A small tank
 is stepped first so that numba's compilation is not timed.  Every step uses the fixed
 dt = 0.25 sqrt(h / g).  This script times; it does not judge the physics: a step that
-raises is reported in the table and the size is abandoned.
+raises is reported in the table and the size is abandoned, and so is a size whose
+steps have taken longer than --max-seconds (default 60 s; an unstable solve can take
+500 iterations a step).
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ def tank_for(size: int):
     return hydrostatic_tank(2 * nd * DX, (nd + 2) * DX, nd * DX, DX, LAYERS)
 
 
-def run(size: int, steps: int) -> dict:
+def run(size: int, steps: int, max_seconds: float = math.inf) -> dict:
     particles = tank_for(size)
     h = 1.3 * DX
     physics = Physics(dx=DX, h=h)
@@ -60,8 +62,11 @@ def run(size: int, steps: int) -> dict:
                 sums[k] += info.timings.get(k, 0.0)
             iters.append(info.ppe_iterations)
             row["steps"] += 1
+            if wall > max_seconds and row["steps"] < steps:
+                row["error"] = f"stopped after {row['steps']} steps: over --max-seconds"
+                break
     except Exception as exc:  # noqa: BLE001 -- report and go on to the next size
-        row["error"] = f"step {row['steps'] + 1}: {type(exc).__name__}: {exc}"
+        row["error"] = f"FAILED at step {row['steps'] + 1}: {type(exc).__name__}: {exc}"
     n = max(row["steps"], 1)
     row.update({f"{k}_ms": 1e3 * sums[k] / n for k in STAGES})
     row["total_ms"] = 1e3 * wall / n
@@ -75,6 +80,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="10000,40000,160000")
     ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--max-seconds", type=float, default=60.0, help="per size; then stop")
     ap.add_argument("--json", default=None, help="write the rows to this file")
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",") if s]
@@ -89,7 +95,7 @@ def main(argv=None) -> None:
     print(" ".join(f"{c:>10}" for c in head))
     rows = []
     for size in sizes:
-        r = run(size, args.steps)
+        r = run(size, args.steps, args.max_seconds)
         rows.append(r)
         vals = [f"{r['particles']:>10d}"]
         vals += [f"{r[f'{k}_ms']:>10.2f}" for k in STAGES]
@@ -98,7 +104,7 @@ def main(argv=None) -> None:
         vals += [f"{r['steps']:>10d}"]
         print(" ".join(vals))
         if "error" in r:
-            print(f"{'':>10} FAILED at {r['error']}")
+            print(f"{'':>10} {r['error']}")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=2)
