@@ -26,12 +26,6 @@ def test_counts(tank):
     assert np.all(tank.kind[:nf] == FLUID) and np.all(tank.link[:nf] == np.arange(nf))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="src bug: tank_walls marks every particle of the columns i = -1 and i = nl as WALL, "
-    "including the 'layers' particles below the bed row (j < -1), which lie behind the bed "
-    "and should be DUMMY linked to the corner: 2 * layers extra wall particles",
-)
 def test_wall_particles_are_one_ring(tank):
     # the wall ring: x = -dx/2 or L + dx/2 for z >= -dx/2, and the bed row z = -dx/2
     w = tank.kind == WALL

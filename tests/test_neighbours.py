@@ -120,11 +120,6 @@ def test_single_particle_and_no_active():
     assert nb.nnz == 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="src bug: find_neighbours bins by int((x - xmin) / 2h); float rounding can put two "
-    "points less than 2h apart in cells two apart, and the 9-cell search then misses the pair",
-)
 def test_pair_just_inside_support_across_a_rounded_cell_boundary():
     # x1 sits one ulp below the cell boundary xmin + 48 * 2h (its quotient rounds down
     # to cell 47) and x2 - x1 = 0.02079999999999993 < 2h = 0.0208, yet (x2 - xmin) / 2h

@@ -87,20 +87,25 @@ class Solver(_Section):
 
 class SPH(_Section):
     free_surface_threshold: float = Field(
-        1.5, gt=0, lt=2, description="div r below this marks a free-surface particle (2-D)"
+        1.75, gt=0, lt=2, description="div r below this marks a free-surface candidate (2-D)"
     )
-    gradient: Literal["symmetric", "difference"] = Field(
-        "symmetric", description="pressure gradient: eq. 15 (symmetric) or sum V_b p_ba grad W"
+    free_surface_scan: bool = Field(
+        True, description="keep only candidates whose outward cone holds no fluid particle"
+    )
+    gradient: Literal["symmetric", "difference", "corrected"] = Field(
+        "symmetric",
+        description="pressure gradient: eq. 15 (symmetric), sum V_b p_ba grad W (difference),"
+        " or the difference form renormalised (Bonet & Lok 1999)",
     )
     dummy_pressure: Literal["copy", "hydrostatic"] = Field(
-        "copy", description="dummy pressure = its wall's (paper) or + rho g dz below it"
+        "hydrostatic", description="dummy pressure = its wall's (paper) or + rho g dz below it"
     )
     wall_slip: Literal["no-slip", "free-slip"] = "no-slip"
     density_correction: float = Field(
-        0.0, ge=0, le=1, description="gamma of the density-invariant source term (0: off)"
+        0.05, ge=0, le=1, description="gamma of the density-invariant source term (0: off)"
     )
     shifting: float = Field(
-        0.0, ge=0, le=10, description="Fickian shifting coefficient A (dr = -A h^2 grad C); 0: off"
+        0.5, ge=0, le=10, description="Fickian shifting coefficient A (dr = -A h^2 grad C); 0: off"
     )
     position_update: Literal["trapezoid", "euler"] = Field(
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"

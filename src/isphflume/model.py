@@ -1,0 +1,293 @@
+"""The flume: particles + paddle + settings, and the projection step that advances them.
+
+``Flume.step(dt)`` is the ISPH projection method of the paper (section 2, eqs. 6-10),
+in this order:
+
+1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
+2. surface      div r on fluid and wall particles; below the threshold -> p = 0
+3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
+                prescribed velocity at t^{n+1}, dummies their wall's
+4. source       div u* (eq. 16) -> right-hand side rho/dt div u* of the PPE (eq. 8)
+5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
+6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15)
+7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}); the paddle
+                moves to its prescribed position at t^{n+1}
+
+A step is a plain method over flat arrays: a test can build a Flume from ten particles.
+Units: SI (m, s, kg, Pa).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .particles import DUMMY, FLUID, WALL, Particles
+from .sph import operators as op
+from .sph.freesurface import free_surface
+from .sph.kernel import alpha_d
+from .sph.neighbours import find_neighbours
+from .sph.ppe import PressureSolver, assemble
+from .sph.timestep import max_speed, time_step
+
+
+class Paddle(Protocol):
+    """A prescribed rigid horizontal motion: displacement (m) and velocity (m/s) at t (s)."""
+
+    def position_at(self, t: float) -> float: ...
+
+    def velocity_at(self, t: float) -> float: ...
+
+
+@dataclass(frozen=True)
+class Physics:
+    """The numbers a step needs (taken from a :class:`~isphflume.config.Case`)."""
+
+    dx: float
+    h: float
+    density: float = 1000.0
+    viscosity: float = 1.0e-6
+    gravity: float = 9.81
+    free_surface_threshold: float = 1.75
+    free_surface_scan: bool = True
+    gradient: str = "symmetric"
+    dummy_pressure: str = "hydrostatic"
+    wall_slip: str = "no-slip"
+    density_correction: float = 0.05
+    shifting: float = 0.5
+    position_update: str = "trapezoid"
+
+    @property
+    def eta2(self) -> float:
+        """eta^2 = 0.01 h^2 of eqs. 18-19, m^2."""
+        return 0.01 * self.h * self.h
+
+    @classmethod
+    def from_case(cls, case) -> Physics:
+        s = case.sph
+        return cls(
+            dx=case.resolution.dx,
+            h=case.h,
+            density=case.fluid.density,
+            viscosity=case.fluid.viscosity,
+            gravity=case.fluid.gravity,
+            free_surface_threshold=s.free_surface_threshold,
+            free_surface_scan=s.free_surface_scan,
+            gradient=s.gradient,
+            dummy_pressure=s.dummy_pressure,
+            wall_slip=s.wall_slip,
+            density_correction=s.density_correction,
+            shifting=s.shifting,
+            position_update=s.position_update,
+        )
+
+
+@dataclass
+class StepInfo:
+    """What one step did: its dt (s), the PPE solve, the free surface, stage timings (s)."""
+
+    dt: float
+    ppe_iterations: int
+    ppe_residual: float
+    amg_rebuilt: bool
+    n_free_surface: int
+    timings: dict[str, float]
+
+
+@dataclass
+class Flume:
+    """Particles, an optional paddle and the physics; ``step`` advances them by dt."""
+
+    particles: Particles
+    physics: Physics
+    solver: PressureSolver = field(default_factory=PressureSolver)
+    paddle: Paddle | None = None
+    time: float = 0.0
+    steps: int = 0
+    accel_max: float = 0.0  # largest fluid acceleration of the last step, m/s^2
+
+    def __post_init__(self) -> None:
+        pa = self.particles
+        self.fluid = pa.kind == FLUID
+        self.active = pa.kind != DUMMY
+        self.vol = np.full(pa.n, self.physics.dx**2)
+        self.unknown = np.full(pa.n, -1, dtype=np.int64)
+        self.unknown[self.active] = np.arange(int(self.active.sum()))
+        self.skip_viscous = (
+            pa.kind != FLUID if self.physics.wall_slip == "free-slip" else np.zeros(pa.n, bool)
+        )
+        self._x0_moving = pa.x[pa.moving].copy()
+        # wall normals (into the fluid): from each wall particle's dummies towards it
+        d = np.flatnonzero(pa.kind == DUMMY)
+        nx = np.zeros(pa.n)
+        nz = np.zeros(pa.n)
+        np.add.at(nx, pa.link[d], pa.x[pa.link[d]] - pa.x[d])
+        np.add.at(nz, pa.link[d], pa.z[pa.link[d]] - pa.z[d])
+        norm = np.hypot(nx, nz)
+        norm[norm == 0] = 1.0
+        self.normal_x, self.normal_z = nx / norm, nz / norm
+
+    # ------------------------------------------------------------------ time step
+    def stable_dt(self, cfl: float, viscous: float, force: float, dt_max: float) -> float:
+        """Eq. 20 at the current state (see :mod:`isphflume.sph.timestep`), s."""
+        pa, ph = self.particles, self.physics
+        speed = max_speed(pa.u, pa.w, self.fluid)
+        if self.paddle is not None:
+            speed = max(speed, abs(self.paddle.velocity_at(self.time)))
+        return time_step(
+            ph.h, speed, self.accel_max, ph.viscosity, ph.gravity, cfl, viscous, force, dt_max
+        )
+
+    # ------------------------------------------------------------------ the step
+    def step(self, dt: float) -> StepInfo:
+        """Advance by dt (s) with the projection method; see the module docstring."""
+        pa, ph = self.particles, self.physics
+        rho = ph.density
+        t = {}
+        clock = _time.perf_counter()
+
+        def lap(stage: str) -> None:
+            nonlocal clock
+            now = _time.perf_counter()
+            t[stage] = t.get(stage, 0.0) + now - clock
+            clock = now
+
+        # 1. neighbours
+        nb = find_neighbours(pa.x, pa.z, self.active, ph.h)
+        lap("neighbours")
+
+        # 2. free surface: fluid by div r (sph.freesurface); a wall particle with no fluid
+        #    level with or above it is dry and gets p = 0 too
+        pa.div_r = op.divergence_of_position(
+            nb.ptr, nb.xij, nb.zij, nb.fij, self.vol, self.active, nb.idx
+        )
+        surface = free_surface(
+            pa.div_r, self.fluid, ph.free_surface_threshold, nb, self.vol, ph.free_surface_scan
+        )
+        wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, 0.5 * ph.dx)
+        surface |= (pa.kind == WALL) & ~wet
+        pa.free_surface = surface
+
+        # 3. predictor (eq. 6): viscous (eq. 18) and gravity on fluid; walls prescribed
+        u_n, w_n = pa.u.copy(), pa.w.copy()
+        ax, az = op.viscous_acceleration(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, self.vol, pa.u, pa.w, pa.link,
+            ph.viscosity, ph.eta2, self.fluid, self.skip_viscous,
+        )  # fmt: skip
+        us = pa.u + dt * ax
+        ws = pa.w + dt * (az - ph.gravity)
+        wall = pa.kind != FLUID
+        if self.paddle is not None:
+            v_wall = self.paddle.velocity_at(self.time + dt)
+            us[pa.moving] = v_wall
+        us[wall & ~pa.moving] = 0.0
+        ws[wall] = 0.0
+        lap("operators")
+
+        # 4. source (eqs. 8, 16)
+        div_us = op.projection_source(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, self.fluid
+        )
+        source = -(rho / dt) * div_us  # the matrix is minus the Laplacian
+        if ph.density_correction > 0:
+            csum = op.kernel_sum(nb.ptr, nb.idx, nb.wij, self.vol, self.active, alpha_d(ph.h))
+            # Asai et al. (2012): + gamma (rho0 - rho*)/dt^2 in lap p, rho* = rho sum V W
+            source -= ph.density_correction * rho * (1.0 - csum) / dt**2
+        # wall rows are Neumann rows: dp/dn from (g - a_wall), a_wall the paddle's
+        accel_x = np.zeros(pa.n)
+        accel_z = np.full(pa.n, -ph.gravity)
+        if self.paddle is not None:
+            a_wall = (
+                self.paddle.velocity_at(self.time + dt) - self.paddle.velocity_at(self.time)
+            ) / dt
+            accel_x[pa.moving] = -a_wall
+        offset = np.zeros(pa.n)
+        if ph.dummy_pressure == "hydrostatic":
+            # p_dummy = p_wall + rho (g - a_wall) . (r_dummy - r_wall)
+            d = np.flatnonzero(pa.kind == DUMMY)
+            w_ = pa.link[d]
+            offset[d] = rho * (
+                accel_x[d] * (pa.x[d] - pa.x[w_]) + accel_z[d] * (pa.z[d] - pa.z[w_])
+            )
+        lap("operators")
+
+        # 5. PPE (eq. 19), warm-started from the last pressure
+        a, rhs = assemble(
+            nb, self.vol, pa.link, pa.kind, self.unknown, surface, ph.eta2, source, offset,
+            (accel_x, accel_z), rho, ph.h, (u_n, w_n), (self.normal_x, self.normal_z), dt,
+        )  # fmt: skip
+        lap("ppe_assembly")
+        p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
+        lap("ppe_solve")
+        p = np.zeros(pa.n)
+        p[self.active] = p_act
+        p[surface] = 0.0
+        p[pa.kind == DUMMY] = p[pa.link[pa.kind == DUMMY]]
+        pd = p + offset  # what each particle's pressure is as a neighbour
+        # a wall cannot pull: the Neumann extrapolation above the water line gives
+        # negative wall pressures that would suck surface particles into the wall
+        np.maximum(pd, 0.0, out=pd, where=~self.fluid)
+        pa.p = p
+
+        # 6. corrector (eqs. 9, 15)
+        gx, gz = op.pressure_gradient(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd,
+            ph.gradient == "symmetric", self.fluid,
+        )  # fmt: skip
+        if ph.gradient == "corrected":
+            lxx, lxz, lzx, lzz = op.gradient_correction(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid
+            )
+            gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
+        f = self.fluid
+        pa.u[f] = us[f] - dt / rho * gx[f]
+        pa.w[f] = ws[f] - dt / rho * gz[f]
+        pa.u[wall] = us[wall]
+        pa.w[wall] = ws[wall]
+        lap("update")
+
+        # 7. move
+        if ph.position_update == "trapezoid":
+            pa.x[f] += 0.5 * dt * (u_n[f] + pa.u[f])
+            pa.z[f] += 0.5 * dt * (w_n[f] + pa.w[f])
+        else:  # eq. 10
+            pa.x[f] += dt * pa.u[f]
+            pa.z[f] += dt * pa.w[f]
+        if ph.shifting > 0:
+            band = surface | (pa.div_r < 1.7)
+            sx, sz = op.shifting_displacement(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, band,
+                ph.shifting * ph.h**2, 0.1 * ph.dx,
+            )  # fmt: skip
+            # carry the velocity with the shift: u(r + dr) = u + dr . grad u
+            gux, guz = op.gradient_difference(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, self.fluid
+            )
+            gwx, gwz = op.gradient_difference(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.w, self.fluid
+            )
+            pa.u[f] += sx[f] * gux[f] + sz[f] * guz[f]
+            pa.w[f] += sx[f] * gwx[f] + sz[f] * gwz[f]
+            pa.x[f] += sx[f]
+            pa.z[f] += sz[f]
+        if self.paddle is not None and pa.moving.any():
+            pa.x[pa.moving] = self._x0_moving + self.paddle.position_at(self.time + dt)
+        acc = np.hypot(pa.u[f] - u_n[f], pa.w[f] - w_n[f]) / dt
+        self.accel_max = float(acc.max()) if acc.size else 0.0
+        self.time += dt
+        self.steps += 1
+        lap("update")
+        return StepInfo(
+            dt=dt,
+            ppe_iterations=info.iterations,
+            ppe_residual=info.residual,
+            amg_rebuilt=info.rebuilt,
+            n_free_surface=int(surface.sum()),
+            timings=t,
+        )
+
+
+__all__ = ["Flume", "Physics", "StepInfo", "Paddle", "FLUID", "WALL", "DUMMY"]

@@ -1,0 +1,71 @@
+"""Free-surface detection: the paper leaves it open; we use div r plus a scan.
+
+1. Candidates (Lee et al. 2008; Lind et al. 2012): the divergence of position,
+   div r_i = - sum_j V_j r_ij . grad_i W_ij, is about 2 inside the fluid in 2-D and falls
+   towards 1 at a free surface.  A fluid particle with div r < ``threshold`` is a
+   candidate.  Walls and dummies count as filling the support, so a particle against a
+   wall is not a candidate merely for missing fluid on the wall side.
+2. Scan (a simplified form of Marrone et al. 2010): a candidate is a free-surface
+   particle only if the cone of half-angle 45 degrees around its outward normal
+   n_i = -grad C_i / |grad C_i| (grad C_i = sum_j V_j grad_i W_ij) holds no fluid
+   particle within the support.  This catches the particle in the corner between the
+   surface and a wall (its div r is near 1.5, since the wall fills half of what the air
+   leaves empty) and keeps a disordered interior particle with a low div r interior.
+
+Free-surface particles get the Dirichlet condition p = 0 in the PPE.  With ``scan``
+off, the rule is the plain div r < threshold.  ``tests/test_hydrostatic.py`` proves the
+criterion on the still-water tank: exactly the top layer of fluid is flagged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+COS_CONE = np.sqrt(0.5)  # cos 45 degrees
+
+
+@njit(cache=True, parallel=True)
+def _scan(ptr, idx, xij, zij, fij, vol, fluid, candidate, cos_cone):
+    n = ptr.size - 1
+    out = np.zeros(n, dtype=np.bool_)
+    for i in prange(n):
+        if not candidate[i]:
+            continue
+        cx = 0.0
+        cz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            c = vol[idx[k]] * fij[k]
+            cx += c * xij[k]
+            cz += c * zij[k]
+        g = np.sqrt(cx * cx + cz * cz)
+        if g == 0.0:
+            continue  # a full, symmetric support: interior
+        nx = -cx / g
+        nz = -cz / g
+        free = True
+        for k in range(ptr[i], ptr[i + 1]):
+            if not fluid[idx[k]]:
+                continue
+            # r_j - r_i = -r_ij: inside the cone when its projection on n is large
+            proj = -(xij[k] * nx + zij[k] * nz)
+            if proj > cos_cone * np.sqrt(xij[k] * xij[k] + zij[k] * zij[k]):
+                free = False
+                break
+        out[i] = free
+    return out
+
+
+def free_surface(
+    div_r: np.ndarray,
+    fluid: np.ndarray,
+    threshold: float = 1.75,
+    nb=None,
+    vol: np.ndarray | None = None,
+    scan: bool = True,
+) -> np.ndarray:
+    """Boolean flags of free-surface fluid particles (see the module docstring)."""
+    candidate = (div_r < threshold) & fluid
+    if not scan:
+        return candidate
+    return _scan(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, fluid, candidate, COS_CONE)

@@ -1,0 +1,165 @@
+"""Cell-linked neighbour search (paper, section 3): square cells of side 2h, 9 cells in 2-D.
+
+The result is a CSR-like structure over *all* particles: the neighbours of particle i
+are ``idx[ptr[i]:ptr[i+1]]``, with the pair geometry stored beside them so that every
+operator reads it instead of recomputing it:
+
+    xij, zij : r_i - r_j components (m)
+    rij2     : |r_ij|^2 (m^2)
+    fij      : F(|r_ij|) = (dW/dr)/r (1/m^4), so grad_i W_ij = (xij, zij) * fij
+    wij      : W(|r_ij|) (1/m^2)
+
+Only particles flagged ``active`` get a list (fluid and wall particles: dummies carry no
+equation), but every particle can be a neighbour.  A particle is not its own neighbour.
+``brute_force_pairs`` is the O(N^2) reference the tests compare against.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from .kernel import f_scalar, w_scalar
+
+
+@dataclass
+class Neighbours:
+    ptr: np.ndarray  # (n + 1,) int64
+    idx: np.ndarray  # (nnz,) int64
+    xij: np.ndarray
+    zij: np.ndarray
+    rij2: np.ndarray
+    fij: np.ndarray
+    wij: np.ndarray
+
+    @property
+    def nnz(self) -> int:
+        return int(self.idx.size)
+
+    def count(self) -> np.ndarray:
+        return np.diff(self.ptr)
+
+
+@njit(cache=True)
+def _bin(x, z, cell, xmin, zmin, nx, nz):
+    n = x.size
+    cid = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cx = int((x[i] - xmin) / cell)
+        cz = int((z[i] - zmin) / cell)
+        cx = min(max(cx, 0), nx - 1)
+        cz = min(max(cz, 0), nz - 1)
+        cid[i] = cz * nx + cx
+    # counting sort by cell
+    start = np.zeros(nx * nz + 1, dtype=np.int64)
+    for i in range(n):
+        start[cid[i] + 1] += 1
+    for c in range(nx * nz):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = cid[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    return cid, start, order
+
+
+@njit(cache=True, parallel=True)
+def _count(x, z, active, cid, start, order, nx, nz, r2max):
+    n = x.size
+    counts = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        c = cid[i]
+        cx = c % nx
+        cz = c // nx
+        k = 0
+        for dz in range(-1, 2):
+            jz = cz + dz
+            if jz < 0 or jz >= nz:
+                continue
+            for dxc in range(-1, 2):
+                jx = cx + dxc
+                if jx < 0 or jx >= nx:
+                    continue
+                cc = jz * nx + jx
+                for s in range(start[cc], start[cc + 1]):
+                    j = order[s]
+                    if j == i:
+                        continue
+                    ddx = x[i] - x[j]
+                    ddz = z[i] - z[j]
+                    if ddx * ddx + ddz * ddz < r2max:
+                        k += 1
+        counts[i] = k
+    return counts
+
+
+@njit(cache=True, parallel=True)
+def _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij):
+    n = x.size
+    for i in prange(n):
+        if not active[i]:
+            continue
+        c = cid[i]
+        cx = c % nx
+        cz = c // nx
+        k = ptr[i]
+        for dz in range(-1, 2):
+            jz = cz + dz
+            if jz < 0 or jz >= nz:
+                continue
+            for dxc in range(-1, 2):
+                jx = cx + dxc
+                if jx < 0 or jx >= nx:
+                    continue
+                cc = jz * nx + jx
+                for s in range(start[cc], start[cc + 1]):
+                    j = order[s]
+                    if j == i:
+                        continue
+                    ddx = x[i] - x[j]
+                    ddz = z[i] - z[j]
+                    r2 = ddx * ddx + ddz * ddz
+                    if r2 < r2max:
+                        r = np.sqrt(r2)
+                        idx[k] = j
+                        xij[k] = ddx
+                        zij[k] = ddz
+                        rij2[k] = r2
+                        fij[k] = f_scalar(r, h)
+                        wij[k] = w_scalar(r, h)
+                        k += 1
+
+
+def find_neighbours(x: np.ndarray, z: np.ndarray, active: np.ndarray, h: float) -> Neighbours:
+    """All pairs closer than the support 2h, for the ``active`` particles (cells of side 2h)."""
+    # cells a hair wider than the support, so that round-off in the binning can never
+    # put two particles closer than 2h into cells two apart
+    cell = 2.0 * h * (1.0 + 1e-9)
+    xmin, zmin = float(x.min()), float(z.min())
+    nx = max(1, int((x.max() - xmin) / cell) + 1)
+    nz = max(1, int((z.max() - zmin) / cell) + 1)
+    cid, start, order = _bin(x, z, cell, xmin, zmin, nx, nz)
+    r2max = (2.0 * h) ** 2
+    counts = _count(x, z, active, cid, start, order, nx, nz, r2max)
+    ptr = np.zeros(x.size + 1, dtype=np.int64)
+    np.cumsum(counts, out=ptr[1:])
+    nnz = int(ptr[-1])
+    idx = np.empty(nnz, dtype=np.int64)
+    xij, zij, rij2, fij, wij = (np.empty(nnz) for _ in range(5))
+    _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij)
+    return Neighbours(ptr, idx, xij, zij, rij2, fij, wij)
+
+
+def brute_force_pairs(x: np.ndarray, z: np.ndarray, active: np.ndarray, h: float) -> set:
+    """Every (i, j), i active, j != i, with |r_i - r_j| < 2h, by checking all pairs."""
+    d2 = (x[:, None] - x[None, :]) ** 2 + (z[:, None] - z[None, :]) ** 2
+    np.fill_diagonal(d2, np.inf)
+    ii, jj = np.nonzero(d2 < (2.0 * h) ** 2)
+    keep = active[ii]
+    return set(zip(ii[keep].tolist(), jj[keep].tolist(), strict=True))

@@ -1,0 +1,279 @@
+"""SPH operators of the paper (section 3) over the neighbour structure.
+
+Every operator loops over the active particles i and their neighbours j with the pair
+geometry of :mod:`.neighbours` (r_ij = r_i - r_j, grad_i W_ij = r_ij F_ij).  The fluid is
+incompressible, so rho_j = rho and m_j = rho V_j with V_j = dx^2 for every particle; the
+formulas below are the paper's with that substitution.  A dummy neighbour j takes the
+velocity and pressure of its wall particle ``link[j]`` (section 4).  Units: SI.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def divergence_of_position(ptr, xij, zij, fij, vol, active, idx):
+    """div r_i = - sum_j V_j r_ij . grad_i W_ij (about 2 inside the fluid in 2-D).
+
+    Lee et al. (2008); the free-surface criterion of :mod:`.freesurface`.
+    """
+    n = ptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        s = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            s -= vol[idx[k]] * (xij[k] * xij[k] + zij[k] * zij[k]) * fij[k]
+        out[i] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def kernel_sum(ptr, idx, wij, vol, active, w0):
+    """sum_j V_j W_ij including the particle itself (W(0) = w0): ~1 inside the fluid."""
+    n = ptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        s = vol[i] * w0
+        for k in range(ptr[i], ptr[i + 1]):
+            s += vol[idx[k]] * wij[k]
+        out[i] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def divergence(ptr, idx, xij, zij, fij, vol, u, w, link, active):
+    """div u_i = -(1/rho_i) sum_j m_j u_ij . grad_i W_ij (eq. 16), with m_j/rho = V_j."""
+    n = ptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        s = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = link[idx[k]]
+            s -= vol[idx[k]] * ((u[i] - u[j]) * xij[k] + (w[i] - w[j]) * zij[k]) * fij[k]
+        out[i] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def projection_source(ptr, idx, xij, zij, fij, vol, us, ws, fluid):
+    """div u* on fluid particles over fluid neighbours, the source of the PPE (eqs. 8, 16).
+
+    Walls do not enter here: the flow through a wall enters the PPE through the walls'
+    Neumann rows (:mod:`.ppe`), dp/dn = rho/dt (u* - u_wall) . n, as in the continuous
+    projection; counting it here too would count it twice.  1/s.
+    """
+    n = ptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        s = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if fluid[j]:
+                s -= vol[j] * ((us[i] - us[j]) * xij[k] + (ws[i] - ws[j]) * zij[k]) * fij[k]
+        out[i] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def pressure_gradient(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid):
+    """grad p_i on fluid particles, Pa/m.
+
+    symmetric: rho_i sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij (eq. 15)
+               = sum_j V_j (p_i + p_j) grad_i W_ij for a constant density;
+    otherwise: sum_j V_j (p_j - p_i) grad_i W_ij (exact for a linear field in the
+               interior, no zeroth-order error at the free surface).
+    ``pd[j]`` is the pressure a neighbour j carries (a dummy's is its wall's, see model).
+    """
+    n = ptr.size - 1
+    gx = np.zeros(n)
+    gz = np.zeros(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if symmetric:
+                c = vol[j] * (p[i] + pd[j]) * fij[k]
+            else:
+                c = vol[j] * (pd[j] - p[i]) * fij[k]
+            sx += c * xij[k]
+            sz += c * zij[k]
+        gx[i] = sx
+        gz[i] = sz
+    return gx, gz
+
+
+@njit(cache=True, parallel=True)
+def viscous_acceleration(ptr, idx, xij, zij, rij2, fij, vol, u, w, link, nu, eta2, fluid, skip):
+    """nu lap u_i = sum_j m_j 16 nu/(rho_i + rho_j) (u_ij . r_ij)/(r_ij^2 + eta^2) grad_i W_ij.
+
+    Eq. 18 (Cleary & Monaghan 1999) with rho_i = rho_j: the coefficient is 8 nu V_j.
+    Neighbours with ``skip[j]`` (wall and dummy particles for a free-slip wall) are left out.
+    """
+    n = ptr.size - 1
+    ax = np.zeros(n)
+    az = np.zeros(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            jj = idx[k]
+            if skip[jj]:
+                continue
+            j = link[jj]
+            dot = (u[i] - u[j]) * xij[k] + (w[i] - w[j]) * zij[k]
+            c = 8.0 * nu * vol[jj] * dot / (rij2[k] + eta2) * fij[k]
+            sx += c * xij[k]
+            sz += c * zij[k]
+        ax[i] = sx
+        az[i] = sz
+    return ax, az
+
+
+@njit(cache=True, parallel=True)
+def laplacian(ptr, idx, xij, zij, rij2, fij, vol, p, link, eta2, active):
+    """lap p_i = sum_j m_j (rho_i + rho_j)/(rho_i rho_j) r_ij.grad_i W_ij/(r_ij^2+eta^2) p_ij.
+
+    Eq. 19 (Morris et al. 1997); with a constant density the coefficient is 2 V_j.
+    The PPE matrix of :mod:`.ppe` is this operator, row by row.
+    """
+    n = ptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        s = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = link[idx[k]]
+            s += 2.0 * vol[idx[k]] * rij2[k] * fij[k] / (rij2[k] + eta2) * (p[i] - p[j])
+        out[i] = s
+    return out
+
+
+@njit(cache=True, parallel=True)
+def gradient_difference(ptr, idx, xij, zij, fij, vol, a, active):
+    """grad a_i = sum_j V_j (a_j - a_i) grad_i W_ij (a consistent SPH gradient), for tests."""
+    n = ptr.size - 1
+    gx = np.zeros(n)
+    gz = np.zeros(n)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            c = vol[j] * (a[j] - a[i]) * fij[k]
+            sx += c * xij[k]
+            sz += c * zij[k]
+        gx[i] = sx
+        gz[i] = sz
+    return gx, gz
+
+
+@njit(cache=True, parallel=True)
+def wet_walls(ptr, idx, zij, kind, wall_kind, fluid_kind, below):
+    """True for a wall particle with a fluid neighbour level with or above it.
+
+    A fluid neighbour j counts when z_j >= z_i - ``below`` (m): a side-wall particle
+    above the local water level has fluid only below it and is dry, so it gets p = 0
+    instead of a Neumann row whose hydrostatic extrapolation would be negative (suction).
+    """
+    n = ptr.size - 1
+    out = np.zeros(n, dtype=np.bool_)
+    for i in prange(n):
+        if kind[i] != wall_kind:
+            continue
+        for k in range(ptr[i], ptr[i + 1]):
+            if kind[idx[k]] == fluid_kind and -zij[k] >= -below:
+                out[i] = True
+                break
+    return out
+
+
+@njit(cache=True, parallel=True)
+def gradient_correction(ptr, idx, xij, zij, fij, vol, fluid):
+    """Renormalisation matrices L_i = (sum_j V_j r_ji (x) grad_i W_ij)^-1 (Bonet & Lok 1999).
+
+    With them sum_j V_j (a_j - a_i) L_i grad_i W_ij is exact for a linear field a even
+    where the support is truncated (the free surface).  Returned as the four entries
+    (lxx, lxz, lzx, lzz); a particle whose moment matrix is near singular (a splash with
+    few neighbours) keeps the identity.
+    """
+    n = ptr.size - 1
+    lxx = np.ones(n)
+    lxz = np.zeros(n)
+    lzx = np.zeros(n)
+    lzz = np.ones(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        # M = sum_j V_j r_ji (x) grad_i W_ij, r_ji = -r_ij, grad_i W_ij = r_ij F_ij
+        mxx = 0.0
+        mxz = 0.0
+        mzz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            c = -vol[idx[k]] * fij[k]
+            mxx += c * xij[k] * xij[k]
+            mxz += c * xij[k] * zij[k]
+            mzz += c * zij[k] * zij[k]
+        det = mxx * mzz - mxz * mxz
+        if det > 0.1 and mxx > 0.0:  # a full support gives M = I, det = 1
+            lxx[i] = mzz / det
+            lxz[i] = -mxz / det
+            lzx[i] = -mxz / det
+            lzz[i] = mxx / det
+    return lxx, lxz, lzx, lzz
+
+
+@njit(cache=True, parallel=True)
+def shifting_displacement(ptr, idx, xij, zij, fij, vol, fluid, surface_band, coeff, cap):
+    """Fickian particle shift dr_i = -D grad C_i, grad C_i = sum_j V_j grad_i W_ij.
+
+    Lind et al. (2012): D = coeff (m^2, the case's A h^2); on particles of the
+    free-surface band only the part tangential to the surface is kept (the normal is
+    -grad C / |grad C|), so the surface is not pulled apart; |dr| is capped at ``cap``.
+    """
+    n = ptr.size - 1
+    sx = np.zeros(n)
+    sz = np.zeros(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        cx = 0.0
+        cz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            c = vol[idx[k]] * fij[k]
+            cx += c * xij[k]
+            cz += c * zij[k]
+        dx = -coeff * cx
+        dz = -coeff * cz
+        if surface_band[i]:
+            g = np.sqrt(cx * cx + cz * cz)
+            if g > 0.0:
+                nx = -cx / g
+                nz = -cz / g
+                dn = dx * nx + dz * nz
+                dx -= dn * nx
+                dz -= dn * nz
+        m = np.sqrt(dx * dx + dz * dz)
+        if m > cap:
+            dx *= cap / m
+            dz *= cap / m
+        sx[i] = dx
+        sz[i] = dz
+    return sx, sz

@@ -1,0 +1,240 @@
+"""The pressure Poisson equation (eq. 8) as one sparse matrix, and its solvers.
+
+Unknowns are the pressures of every fluid and wall particle ("active" particles), in
+particle order, so the matrix keeps its size and ordering from step to step and a
+preconditioner built for an earlier step stays a valid (if aging) approximation.
+
+Row i of an interior particle is minus the Laplacian of eq. 19,
+
+    sum_j c_ij (p_i - p_j) = -(rho/dt) div u*_i   (+ density-invariant term),
+    c_ij = -2 V_j r_ij . grad_i W_ij / (r_ij^2 + eta^2)  >= 0,
+
+so the matrix is an M-matrix with a positive diagonal.  A dummy neighbour j stands for
+its wall particle link[j], so its coefficient goes to that column (section 4); a dummy
+linked to i itself cancels.  A free-surface particle gets the Dirichlet row
+d_i p_i = 0 (d_i its natural diagonal), and its column is dropped from the other rows
+(its value, zero, moves to the right-hand side), which keeps the matrix symmetric where
+eq. 19 is.  Dummy links make it mildly nonsymmetric, hence BiCGSTAB by default.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numba import njit, prange
+
+from ..particles import FLUID as FLUID_KIND
+from ..particles import WALL as WALL_KIND
+
+
+@njit(cache=True, parallel=True)
+def _row_counts(ptr, idx, link, kind, unknown, dirichlet):
+    n = ptr.size - 1
+    counts = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        if unknown[i] < 0:
+            continue
+        c = 1
+        if not dirichlet[i]:
+            for k in range(ptr[i], ptr[i + 1]):
+                jj = idx[k]
+                if kind[i] == WALL_KIND and kind[jj] != FLUID_KIND:
+                    continue  # a wall row couples to fluid particles only
+                j = link[jj]
+                if j != i and not dirichlet[j]:
+                    c += 1
+        counts[unknown[i]] = c
+    return counts
+
+
+@njit(cache=True, parallel=True)
+def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichlet, eta2,
+          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, rowptr, cols, vals, rhs):  # fmt: skip
+    n = ptr.size - 1
+    for i in prange(n):
+        r = unknown[i]
+        if r < 0:
+            continue
+        start = rowptr[r]
+        diag = 0.0
+        shift = 0.0
+        m = start + 1  # slot 'start' holds the diagonal
+        wall_row = kind[i] == WALL_KIND
+        for k in range(ptr[i], ptr[i + 1]):
+            jj = idx[k]
+            if wall_row:
+                if kind[jj] != FLUID_KIND:
+                    continue
+                # Neumann row: p_w - p_f = grad p . (r_w - r_f) with
+                # grad p = rho (g - a_w) + rho/dt ((u_f - u_w) . n) n   (no penetration)
+                c = wij[k]
+                vn = (un[jj] - un[i]) * nx[i] + (wn[jj] - wn[i]) * nz[i]
+                rn = nx[i] * xij[k] + nz[i] * zij[k]
+                shift += c * rho * (gx[i] * xij[k] + gz[i] * zij[k] + inv_dt * vn * rn)
+            else:
+                # eq. 19, minus: c_ij = -2 V_j r_ij . grad W_ij / (r_ij^2 + eta^2)
+                c = -2.0 * vol[jj] * rij2[k] * fij[k] / (rij2[k] + eta2)
+                shift += c * offset[jj]  # a dummy's known excess over its wall's pressure
+            j = link[jj]
+            if j == i:
+                continue
+            diag += c
+            if dirichlet[i] or dirichlet[j]:
+                continue
+            # several dummies may fold into one wall column: merge duplicates
+            col = unknown[j]
+            found = False
+            for s in range(start + 1, m):
+                if cols[s] == col:
+                    vals[s] -= c
+                    found = True
+                    break
+            if not found:
+                cols[m] = col
+                vals[m] = -c
+                m += 1
+        scale = 1.0
+        if wall_row and diag > 0.0:
+            scale = d_ref / diag  # bring the wall row to the fluid rows' scale
+        cols[start] = r
+        vals[start] = diag * scale if diag > 0.0 else d_ref
+        for s in range(start + 1, m):
+            vals[s] *= scale
+        for s in range(m, rowptr[r + 1]):  # slots freed by merged duplicates
+            cols[s] = r
+            vals[s] = 0.0
+        if dirichlet[i]:
+            rhs[r] = 0.0
+        elif wall_row:
+            rhs[r] = scale * shift
+        else:
+            rhs[r] = scale * (rhs[r] + shift)
+
+
+def assemble(
+    nb, vol, link, kind, unknown, dirichlet, eta2, source, offset, accel, rho, h,
+    velocity=None, normal=None, dt=np.inf,
+):  # fmt: skip
+    """The PPE matrix A and right-hand side b over the unknowns ``unknown[i] >= 0``.
+
+    source : per particle, the right-hand side of a fluid row before wall terms,
+             -(rho/dt) div u* (Pa/m^2)
+    offset : per particle, what a dummy's pressure exceeds its wall's by (Pa); 0 elsewhere
+    accel  : (g - a_w) per particle as (ax, az), m/s^2, for the Neumann rows of walls
+    velocity, normal : (u, w) at t^n and the walls' unit normals (into the fluid); with
+             them a wall row also removes the flow into the wall over dt (s)
+    """
+    n = nb.ptr.size - 1
+    if velocity is None:
+        velocity = (np.zeros(n), np.zeros(n))
+    if normal is None:
+        normal = (np.zeros(n), np.zeros(n))
+    n_unknown = int(unknown.max()) + 1
+    counts = _row_counts(nb.ptr, nb.idx, link, kind, unknown, dirichlet)[:n_unknown]
+    rowptr = np.zeros(n_unknown + 1, dtype=np.int64)
+    np.cumsum(counts, out=rowptr[1:])
+    nnz = int(rowptr[-1])
+    cols = np.empty(nnz, dtype=np.int64)
+    vals = np.empty(nnz)
+    active = unknown >= 0
+    rhs = np.ascontiguousarray(source[active], dtype=np.float64)
+    d_ref = 40.0 / (7.0 * h * h)  # sum_j c_ij of a full support: 4 pi alpha_D h^2 / h^2
+    _fill(nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, nb.wij, vol, link, kind, unknown,
+          dirichlet, eta2, offset, accel[0], accel[1], velocity[0], velocity[1], normal[0], normal[1],
+          1.0 / dt, rho, d_ref, rowptr, cols, vals, rhs)  # fmt: skip
+    a = sp.csr_matrix((vals, cols, rowptr), shape=(n_unknown, n_unknown))
+    a.has_canonical_format = False
+    return a, rhs
+
+
+class PPESolveError(RuntimeError):
+    """The PPE did not converge within its iteration limit."""
+
+
+@dataclass
+class SolveInfo:
+    iterations: int
+    residual: float  # relative: |b - A x| / |b|
+    seconds: float
+    rebuilt: bool
+
+
+@dataclass
+class PressureSolver:
+    """Krylov solve of the PPE, preconditioned and warm-started.
+
+    method: "cg" (symmetric matrices) or "bicgstab"; preconditioner: "jacobi" or "amg"
+    (pyamg smoothed aggregation, kept from step to step and rebuilt only when a solve
+    needs more than ``rebuild_iterations`` iterations).
+    """
+
+    method: str = "bicgstab"
+    preconditioner: str = "amg"
+    rtol: float = 1e-8
+    maxiter: int = 500
+    rebuild_iterations: int = 12
+    _ml: object = field(default=None, repr=False)
+    _ml_size: int = field(default=-1, repr=False)
+    builds: int = 0
+
+    def _amg(self, a: sp.csr_matrix, force: bool):
+        if force or self._ml is None or self._ml_size != a.shape[0]:
+            import pyamg
+
+            a = a.copy()
+            a.sum_duplicates()
+            a.sort_indices()
+            self._ml = pyamg.smoothed_aggregation_solver(a, max_coarse=200, keep=False)
+            self._ml_size = a.shape[0]
+            self.builds += 1
+            return True
+        return False
+
+    def solve(
+        self, a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray
+    ) -> tuple[np.ndarray, SolveInfo]:
+        t0 = _time.perf_counter()
+        bnorm = float(np.linalg.norm(b))
+        if bnorm == 0.0:
+            return np.zeros_like(b), SolveInfo(0, 0.0, 0.0, False)
+        rebuilt = False
+        total = 0  # iterations over every attempt
+        if self.preconditioner == "amg":
+            rebuilt = self._amg(a, force=False)
+        for attempt in range(2):
+            if self.preconditioner == "amg":
+                m = self._ml.aspreconditioner(cycle="V")
+            else:
+                dinv = 1.0 / a.diagonal()
+                m = spla.LinearOperator(a.shape, matvec=lambda v, d=dinv: d * v.ravel())
+            count = [0]
+
+            def cb(_xk, count=count):
+                count[0] += 1
+
+            krylov = spla.cg if self.method == "cg" else spla.bicgstab
+            x, status = krylov(
+                a, b, x0=x0, rtol=self.rtol, atol=0.0, maxiter=self.maxiter, M=m, callback=cb
+            )
+            res = float(np.linalg.norm(b - a @ x)) / bnorm
+            iterations = count[0]
+            total += iterations
+            converged = status == 0 and np.isfinite(res)
+            if self.preconditioner != "amg" or rebuilt:
+                break
+            if converged and iterations <= self.rebuild_iterations:
+                break
+            # an aged hierarchy: rebuild it for this matrix and solve again if it failed
+            rebuilt = self._amg(a, force=True)
+            if converged:
+                break
+        if not converged:
+            raise PPESolveError(
+                f"PPE solve ({self.method}, {self.preconditioner}) did not converge:"
+                f" {total} iterations, relative residual {res:.3g} > {self.rtol:g}"
+            )
+        return x, SolveInfo(total, res, _time.perf_counter() - t0, rebuilt)
