@@ -70,7 +70,7 @@ class Time(_Section):
     end: float = Field(1.0, gt=0, description="simulated end time, s")
     cfl: float = Field(0.25, gt=0, le=1.0, description="coefficient of h/|u|max (eq. 20)")
     viscous: float = Field(0.125, gt=0, le=1.0, description="coefficient of h^2/nu (eq. 20)")
-    force: float = Field(0.25, gt=0, le=1.0, description="coefficient of sqrt(h/|f|) (eq. 20)")
+    force: float = Field(0.1, gt=0, le=1.0, description="coefficient of sqrt(h/|f|) (eq. 20)")
     dt_max: float = Field(0.01, gt=0, description="upper bound on the time step, s")
     dt_min: float = Field(1.0e-7, gt=0, description="a step below this is a blow-up, s")
 
@@ -102,7 +102,11 @@ class SPH(_Section):
     )
     wall_slip: Literal["no-slip", "free-slip"] = "no-slip"
     density_correction: float = Field(
-        0.05, ge=0, le=1, description="gamma of the density-invariant source term (0: off)"
+        0.5,
+        ge=0,
+        le=10,
+        description="density-invariant term: fraction of the density error removed per"
+        " sqrt(h/g) (0: off)",
     )
     shifting: float = Field(
         0.5, ge=0, le=10, description="Fickian shifting coefficient A (dr = -A h^2 grad C); 0: off"

@@ -56,7 +56,7 @@ class Physics:
     gradient: str = "symmetric"
     dummy_pressure: str = "hydrostatic"
     wall_slip: str = "no-slip"
-    density_correction: float = 0.05
+    density_correction: float = 0.5
     shifting: float = 0.5
     position_update: str = "trapezoid"
 
@@ -193,9 +193,13 @@ class Flume:
         )
         source = -(rho / dt) * div_us  # the matrix is minus the Laplacian
         if ph.density_correction > 0:
+            # density-invariant term after Asai et al. (2012), lap p += gamma (rho0 - rho*)/dt^2
+            # with rho* = rho sum_j V_j W_ij; written as relaxation over tau = sqrt(h/g), i.e.
+            # gamma = density_correction * dt / tau, so its strength per unit time does not
+            # depend on dt (Asai's form grows as 1/dt^2 when a step is shortened)
             csum = op.kernel_sum(nb.ptr, nb.idx, nb.wij, self.vol, self.active, alpha_d(ph.h))
-            # Asai et al. (2012): + gamma (rho0 - rho*)/dt^2 in lap p, rho* = rho sum V W
-            source -= ph.density_correction * rho * (1.0 - csum) / dt**2
+            tau = np.sqrt(ph.h / max(ph.gravity, 1e-12))
+            source -= ph.density_correction * rho * (1.0 - csum) / (dt * tau)
         # wall rows are Neumann rows: dp/dn from (g - a_wall), a_wall the paddle's
         accel_x = np.zeros(pa.n)
         accel_z = np.full(pa.n, -ph.gravity)
@@ -275,7 +279,13 @@ class Flume:
             pa.z[f] += sz[f]
         if self.paddle is not None and pa.moving.any():
             pa.x[pa.moving] = self._x0_moving + self.paddle.position_at(self.time + dt)
-        acc = np.hypot(pa.u[f] - u_n[f], pa.w[f] - w_n[f]) / dt
+        # the paddle's and walls' velocity at this point is for the fluid: walls moved above
+        self.wall_corrections = op.keep_off_walls(
+            nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z, pa.kind,
+            WALL, self.fluid, 0.5 * ph.dx,
+        )  # fmt: skip
+        # force per unit mass on the fluid (eq. 20): pressure, viscous and gravity
+        acc = np.hypot(ax[f] - gx[f] / rho, az[f] - ph.gravity - gz[f] / rho)
         self.accel_max = float(acc.max()) if acc.size else 0.0
         self.time += dt
         self.steps += 1

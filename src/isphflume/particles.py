@@ -56,7 +56,9 @@ class Particles:
         self.moving = np.ascontiguousarray(self.moving, dtype=np.bool_)
         for name in ("z", "u", "w", "p", "kind", "link", "moving", "free_surface", "div_r"):
             if getattr(self, name).shape != (n,):
-                raise ValueError(f"Particles.{name} has shape {getattr(self, name).shape}, not ({n},)")
+                raise ValueError(
+                    f"Particles.{name} has shape {getattr(self, name).shape}, not ({n},)"
+                )
 
     @property
     def n(self) -> int:

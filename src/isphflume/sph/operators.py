@@ -277,3 +277,42 @@ def shifting_displacement(ptr, idx, xij, zij, fij, vol, fluid, surface_band, coe
         sx[i] = dx
         sz[i] = dz
     return sx, sz
+
+
+@njit(cache=True)
+def keep_off_walls(ptr, idx, x, z, u, w, nx, nz, kind, wall_kind, fluid, gap):
+    """A safeguard, not physics: a fluid particle nearer than ``gap`` (m) to the wall line
+    of its nearest wall particle is put back at ``gap`` along that wall's normal, and its
+    velocity into the wall is removed.  Returns how many particles it moved.
+
+    The wall line lies dx/2 inside each wall particle, so ``gap`` = dx/2 keeps fluid
+    particles on the fluid side of the boundary.  Uses the neighbour lists of r^n, so
+    it is approximate for particles that moved far in the step (they are rare).
+    """
+    n = ptr.size - 1
+    moved = 0
+    for i in range(n):
+        if not fluid[i]:
+            continue
+        best = -1
+        best_r2 = 1e300
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if kind[j] != wall_kind:
+                continue
+            r2 = (x[i] - x[j]) ** 2 + (z[i] - z[j]) ** 2
+            if r2 < best_r2:
+                best_r2 = r2
+                best = j
+        if best < 0:
+            continue
+        d = nx[best] * (x[i] - x[best]) + nz[best] * (z[i] - z[best])
+        if d < gap:
+            x[i] += (gap - d) * nx[best]
+            z[i] += (gap - d) * nz[best]
+            vn = u[i] * nx[best] + w[i] * nz[best]
+            if vn < 0.0:
+                u[i] -= vn * nx[best]
+                w[i] -= vn * nz[best]
+            moved += 1
+    return moved

@@ -205,7 +205,7 @@ class PressureSolver:
         total = 0  # iterations over every attempt
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
-        for attempt in range(2):
+        for _attempt in range(2):
             if self.preconditioner == "amg":
                 m = self._ml.aspreconditioner(cycle="V")
             else:
