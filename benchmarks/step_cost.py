@@ -9,7 +9,7 @@ two cells above the water and three dummy layers, its depth chosen so that the t
 particle count (fluid + wall + dummy) is closest to the size asked for; dx = 0.01 m,
 h = 1.3 dx, all other Physics and PressureSolver settings their defaults.  A small tank
 is stepped first so that numba's compilation is not timed.  Every step uses the fixed
-dt = 0.25 sqrt(h / g).  This script times; it does not judge the physics: a step that
+dt = 0.1 sqrt(h / g) (the default force coefficient of eq. 20).  This script times; it does not judge the physics: a step that
 raises is reported in the table and the size is abandoned, and so is a size whose
 steps have taken longer than --max-seconds (default 60 s; an unstable solve can take
 500 iterations a step).
@@ -48,7 +48,7 @@ def run(size: int, steps: int, max_seconds: float = math.inf) -> dict:
     h = 1.3 * DX
     physics = Physics(dx=DX, h=h)
     flume = Flume(particles=particles, physics=physics, solver=PressureSolver())
-    dt = 0.25 * math.sqrt(h / physics.gravity)
+    dt = 0.1 * math.sqrt(h / physics.gravity)
     row = {"particles": int(particles.n), "fluid": int(np.sum(flume.fluid)), "steps": 0}
     sums = dict.fromkeys(STAGES, 0.0)
     iters = []
@@ -91,7 +91,7 @@ def main(argv=None) -> None:
 
     head = ("particles", "neighb", "operat", "ppe_asm", "ppe_sol", "update", "total",
             "us/p-step", "ppe_it", "amg_builds", "steps")  # fmt: skip
-    print("ms per step by stage; dt = 0.25 sqrt(h/g) fixed")
+    print("ms per step by stage; dt = 0.1 sqrt(h/g) fixed")
     print(" ".join(f"{c:>10}" for c in head))
     rows = []
     for size in sizes:
