@@ -1,0 +1,160 @@
+"""Still water in a closed tank: the pressure must be rho g (h - z) and nothing may move.
+
+A coarse tank, 0.4 m x 0.4 m with 0.3 m of water at dx = 0.02 m (20 x 15 fluid particles),
+run for 0.5 s (about 1.7 periods of the tank's first sloshing mode, so a spurious motion has
+time to show).  Tolerances are set from what a still tank must do, with the measured values
+of this solver noted beside each; tests the solver does not pass yet are strict xfails with
+the measured failure as reason.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from isphflume.config import load_case
+from isphflume.simulation import build, hydrostatic_error, run
+
+DX = 0.02
+LENGTH, HEIGHT, DEPTH = 0.4, 0.4, 0.3
+END = 0.5
+G = 9.81
+OVERRIDES = [
+    f"resolution.dx={DX}",
+    f"tank.length={LENGTH}",
+    f"tank.height={HEIGHT}",
+    f"tank.water_depth={DEPTH}",
+    f"time.end={END}",
+    "output.vtk=false",
+    "output.figures=false",
+]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _one_numba_thread():
+    # On a loaded 2-core machine numba's parallel kernels (omp layer, 2 threads) were
+    # measured ~70x slower per step than with 1 thread (0.19 s vs 0.0027 s at 500 particles).
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load_case("hydrostatic", OVERRIDES)
+
+
+@pytest.fixture(scope="module")
+def summary(case, tmp_path_factory):
+    return run(case, tmp_path_factory.mktemp("hydrostatic"))
+
+
+def _level(flume) -> float:
+    """Mean still-water level, m: the top fluid particle of each dx-wide column + dx/2."""
+    pa, f = flume.particles, flume.fluid
+    ncol = round(LENGTH / DX)
+    col = np.clip((pa.x[f] / DX).astype(int), 0, ncol - 1)
+    top = np.full(ncol, -np.inf)
+    np.maximum.at(top, col, pa.z[f])
+    return float(top.mean() + 0.5 * DX)
+
+
+@pytest.fixture(scope="module")
+def history(case):
+    """Step the flume as run() does (eq. 20 time step) and record, after every step, the
+    level and the fluid's bounding box."""
+    flume = build(case)
+    pa, f = flume.particles, flume.fluid
+    tm = case.time
+    rows = []
+    while flume.time < END - 1e-12:
+        dt = min(flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max), END - flume.time)
+        flume.step(dt)
+        rows.append(
+            (flume.time, _level(flume), pa.x[f].min(), pa.x[f].max(), pa.z[f].min(), pa.z[f].max())
+        )
+    return np.array(rows), flume
+
+
+# ----------------------------------------------------------------------------- first step
+
+
+def test_free_surface_is_exactly_the_top_row_at_the_first_step(case):
+    flume = build(case)
+    f = flume.fluid
+    z0 = flume.particles.z[f].copy()
+    top_row = np.isclose(z0, z0.max())
+    assert top_row.sum() == round(LENGTH / DX)
+    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
+    flagged = flume.particles.free_surface[f]
+    # measured: 20 flagged, all 20 of the top row, nothing below it
+    assert not (flagged & ~top_row).any(), "an interior particle was taken for free surface"
+    assert not (top_row & ~flagged).any(), "a top-row particle was not flagged"
+
+
+def test_first_step_pressure_is_hydrostatic(case):
+    flume = build(case)
+    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
+    # p = 0 on the top particle row (z = h - dx/2) shifts the profile by about rho g dx/2,
+    # a relative L2 error of (dx/2) / rms(h - z) = 0.01 / 0.17 ~ 0.058 here; measured 0.0505
+    assert hydrostatic_error(flume, case) < 0.06
+
+
+# ----------------------------------------------------------------------------- the run
+
+
+def test_run_completes_without_losing_a_particle(case, summary, history):
+    rows, flume = history
+    assert summary["status"] == "completed"
+    assert summary["time"] == pytest.approx(END)
+    n0 = round(LENGTH / DX) * round(DEPTH / DX)
+    assert summary["n_fluid"] == n0 == int(flume.fluid.sum())
+    # every fluid particle stays inside the tank walls (x in [0, L], z in [0, H]) at every
+    # step. Measured: x in [0.0000, 0.4000] (fluid reaches the wall line, not beyond it),
+    # z >= 0.0082 m; a tolerance of 1e-3 dx only absorbs round-off at the wall line
+    tol = 1e-3 * DX
+    assert rows[:, 2].min() >= -tol
+    assert rows[:, 3].max() <= LENGTH + tol
+    assert rows[:, 4].min() >= 0.0
+    assert rows[:, 5].max() <= HEIGHT
+    assert np.isfinite(flume.particles.p).all()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured pressure_error_rel = 0.149 at t = 0.5 s (0.05 after one step, 0.10 at"
+    " t = 0.35 s): the tank does not stay still (see the speed and level tests)",
+)
+def test_pressure_stays_hydrostatic(summary):
+    # a still tank keeps the first-step error (0.0505, the O(dx) surface offset) up to a
+    # small margin: 6 %. (The same solver measures 0.022 at t = 0.5 s at dx = 0.01.)
+    assert summary["pressure_error_rel"] < 0.06
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured max fluid speed 0.417 m/s over 0.5 s (0.34 m/s at the end) = 0.67"
+    " sqrt(2 g dx): surface particles next to the walls sink first, then the whole"
+    " surface (0.40 m/s at dx = 0.01 too, so it does not go away with resolution)",
+)
+def test_fluid_stays_still(summary):
+    # Bound: the free-fall speed over one particle spacing, sqrt(2 g dx) = 0.63 m/s. A
+    # particle-scale error (a particle losing its support for one spacing) gives speeds of
+    # that order; sqrt(g h) = 1.7 m/s would be too loose to catch it. Still water must stay
+    # an order of magnitude below the particle-scale free-fall speed.
+    bound = 0.1 * np.sqrt(2.0 * G * DX)
+    history = np.array(summary["max_speed_history"])
+    assert history[:, 1].max() < bound
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured: the mean still-water level falls from 0.300 m to 0.275 m by t = 0.4 s"
+    " (-1.2 dx, a 4 % volume loss at dx = 0.02; -1.2 dx at dx = 0.01 too), 0.280 m at 0.5 s",
+)
+def test_still_water_level_holds(history):
+    rows, _ = history
+    # incompressible fluid in a closed tank: the level may wobble by a fraction of dx
+    assert np.abs(rows[:, 1] - DEPTH).max() < 0.25 * DX
