@@ -1,0 +1,140 @@
+"""Dam break on a coarse lattice: the surge front against Ritter, Martin & Moyce and Stoker.
+
+The built-in 'dambreak' case coarsened to dx = 0.04 m: a column a = 0.48 m wide and
+H = 2a = 0.96 m high (12 x 24 particles) in a tank 2.0 m x 1.2 m.  The runs stop at
+t = 0.44 s (T = t sqrt(2 g / a) = 2.8), before the front reaches the far wall (at about
+t = 0.55 s).  Numbers measured with this solver are noted beside each tolerance.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from isphflume.config import load_case
+from isphflume.simulation import SimulationError, run
+from isphflume.theory.dambreak import martin_moyce_front, stoker_state
+
+DX = 0.04
+A, H = 0.48, 0.96
+G = 9.81
+RITTER_SPEED = 2.0 * np.sqrt(G * H)  # 6.14 m/s
+BASE = [
+    f"resolution.dx={DX}",
+    f"dambreak.column_width={A}",
+    f"dambreak.column_height={H}",
+    "tank.length=2.0",
+    "tank.height=1.2",
+    "output.vtk=false",
+    "output.figures=false",
+]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _one_numba_thread():
+    # numba's 2-thread omp kernels were measured ~70x slower on a loaded 2-core machine
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(before)
+
+
+@pytest.fixture(scope="module")
+def dry(tmp_path_factory):
+    case = load_case("dambreak", [*BASE, "time.end=0.44"])
+    return run(case, tmp_path_factory.mktemp("dry"))
+
+
+H0 = 0.08  # downstream depth: 0.1 H = 0.096 rounded to the dx lattice (2 rows)
+
+
+@pytest.fixture(scope="module")
+def wet(tmp_path_factory):
+    case = load_case("dambreak", [*BASE, "time.end=0.4", f"dambreak.downstream_depth={H0}"])
+    return run(case, tmp_path_factory.mktemp("wet"))
+
+
+# ----------------------------------------------------------------------------- dry bed
+
+
+def test_dry_run_completes(dry):
+    assert dry["status"] == "completed"
+    assert dry["theory"] == "Ritter (1892)"
+    assert dry["n_fluid"] == round(A / DX) * round(H / DX)
+
+
+def test_dry_front_advances(dry):
+    front = np.array(dry["front"])
+    # starts at the column face (the last particle's centre, a - dx/2)
+    assert front[0, 1] == pytest.approx(A - 0.5 * DX)
+    # never moves back by more than a quarter spacing between samples (measured: it never
+    # moves back at all, smallest step +0.002 m)
+    assert np.diff(front[:, 1]).min() > -0.25 * DX
+    assert front[-1, 1] > A + 1.0  # measured 1.67 m at t = 0.44 s
+
+
+def test_dry_front_speed_between_experiment_and_ritter(dry):
+    # fitted over the second half of the run (t = 0.22-0.44 s, T = 1.4-2.8). Ritter's
+    # 2 sqrt(g H) is an upper bound (no resistance, shallow water); Martin & Moyce's slope
+    # dZ/dT at T = 2-3 is 1.28, i.e. 0.64 of Ritter. Measured 0.631 (3.88 m/s).
+    ratio = dry["front_speed_over_ritter"]
+    assert dry["front_speed"] == pytest.approx(ratio * RITTER_SPEED)
+    assert 0.5 < ratio < 0.8
+
+
+def test_dry_front_follows_martin_moyce(dry):
+    front = np.array(dry["front"])
+    t_mm, x_mm = martin_moyce_front(A, G)
+    scale = np.sqrt(2.0 * G / A)
+    for big_t in (1.5, 2.0, 2.5):
+        t = big_t / scale
+        x = np.interp(t, front[:, 0], front[:, 1])
+        x_exp = np.interp(t, t_mm, x_mm)
+        # measured |x - x_MM| = 0.02, 0.07, 0.05 m (0.5, 1.75, 1.25 dx); the experiment's own
+        # two column sizes differ by ~5 % at these T. Tolerance 2.5 dx = 0.1 m (0.2 a).
+        assert abs(x - x_exp) < 2.5 * DX, (
+            f"T = {big_t}: x = {x:.3f} m, Martin & Moyce {x_exp:.3f} m"
+        )
+
+
+def test_dry_column_height_falls(dry):
+    col = np.array(dry["column_height"])
+    assert col[0, 1] == pytest.approx(H)
+    # no rise by more than a quarter spacing between samples (measured: monotone)
+    assert np.diff(col[:, 1]).max() < 0.25 * DX
+    # the back wall feels the collapse after a / sqrt(g H) = 0.16 s (Ritter's rarefaction
+    # reaching it); by t = 0.44 s the column is about half as high. Measured 0.469 m = 0.49 H.
+    assert col[-1, 1] < 0.6 * H
+    assert col[-1, 1] > 0.3 * H
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=SimulationError,
+    reason="measured: the run to t = 0.7 s fails at step 234, t = 0.57282 s, 'time step"
+    " 7.49e-08 s fell below time.dt_min = 1e-07 s' when the front hits the far wall (x = 2 m);"
+    " the built-in case (a = 0.5 m, tank 2 m, end 0.8 s) meets the wall at ~0.55 s as well",
+)
+def test_dry_front_survives_the_far_wall(tmp_path):
+    case = load_case("dambreak", [*BASE, "time.end=0.7"])
+    assert run(case, tmp_path)["status"] == "completed"
+
+
+# ----------------------------------------------------------------------------- wet bed
+
+
+def test_wet_bore_is_slower_than_ritter_and_near_stoker(wet):
+    assert wet["status"] == "completed"
+    assert wet["theory"] == "Stoker (1957)"
+    front = np.array(wet["front"])
+    assert np.diff(front[:, 1]).min() >= 0.0  # measured: non-decreasing
+    _, _, stoker_speed = stoker_state(H, H0, G)  # 3.09 m/s (h_m = 0.357 m)
+    speed = wet["front_speed"]
+    # measured 3.47 m/s = 0.56 Ritter = 1.12 Stoker over t = 0.2-0.4 s (the bore is read off
+    # 2 dx bins, so the fit is quantised to 0.08 m steps)
+    assert speed < 0.75 * RITTER_SPEED
+    assert 0.85 * stoker_speed < speed < 1.3 * stoker_speed
+    # and the bore is behind the dry-bed Ritter front at every sample
+    ritter = A + RITTER_SPEED * front[:, 0]
+    assert (front[1:, 1] < ritter[1:]).all()
