@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from isphflume.config import load_case
-from isphflume.simulation import SimulationError, run
+from isphflume.simulation import run
 from isphflume.theory.dambreak import martin_moyce_front, stoker_state
 
 DX = 0.04
@@ -109,14 +109,6 @@ def test_dry_column_height_falls(dry):
     assert col[-1, 1] > 0.3 * H
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=SimulationError,
-    reason="measured: the run to t = 0.7 s fails at step 234, t = 0.57282 s, 'time step"
-    " 7.49e-08 s fell below time.dt_min = 1e-07 s' when the front hits the far wall (x = 2 m);"
-    " the built-in case (a = 0.5 m, tank 2 m, end 0.6 s) reaches the wall too: Martin & Moyce's"
-    " front is at x = 2 m by T ~ 3.25, t ~ 0.52 s",
-)
 def test_dry_front_survives_the_far_wall(tmp_path):
     case = load_case("dambreak", [*BASE, "time.end=0.7"])
     assert run(case, tmp_path)["status"] == "completed"

@@ -92,10 +92,11 @@ class SPH(_Section):
     free_surface_scan: bool = Field(
         True, description="keep only candidates whose outward cone holds no fluid particle"
     )
-    gradient: Literal["symmetric", "difference", "corrected"] = Field(
+    gradient: Literal["symmetric", "difference", "corrected", "hybrid"] = Field(
         "symmetric",
         description="pressure gradient: eq. 15 (symmetric), sum V_b p_ba grad W (difference),"
-        " or the difference form renormalised (Bonet & Lok 1999)",
+        " the difference form renormalised (corrected, Bonet & Lok 1999), or eq. 15 inside"
+        " and the renormalised form in the surface layer (hybrid)",
     )
     dummy_pressure: Literal["copy", "hydrostatic"] = Field(
         "hydrostatic", description="dummy pressure = its wall's (paper) or + rho g dz below it"

@@ -167,6 +167,8 @@ class Flume:
         surface = free_surface(
             pa.div_r, self.fluid, ph.free_surface_threshold, nb, self.vol, ph.free_surface_scan
         )
+        # a splash: a fluid particle with few fluid neighbours carries no pressure
+        surface |= self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, self.fluid) < 6)
         wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, 0.5 * ph.dx)
         surface |= (pa.kind == WALL) & ~wet
         pa.free_surface = surface
@@ -239,12 +241,24 @@ class Flume:
         # 6. corrector (eqs. 9, 15)
         gx, gz = op.pressure_gradient(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd,
-            ph.gradient == "symmetric", self.fluid,
+            ph.gradient != "difference" and ph.gradient != "corrected", self.fluid,
         )  # fmt: skip
-        if ph.gradient == "corrected":
+        if ph.gradient in ("corrected", "hybrid"):
+            # hybrid: the renormalised form on the surface layer and the one below it (whose
+            # supports the surface truncates), eq. 15 in the bulk
+            band = surface | (self.fluid & (pa.div_r < 1.95))
+            mask = self.fluid if ph.gradient == "corrected" else band
             lxx, lxz, lzx, lzz = op.gradient_correction(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, mask
             )
+            if ph.gradient == "hybrid":
+                # eq. 15 inside; at the free surface, where eq. 15 sees half a support and
+                # lets the surface layer fall at ~g/2, the renormalised difference form
+                hx, hz = op.pressure_gradient(
+                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, band
+                )
+                gx = np.where(band, hx, gx)
+                gz = np.where(band, hz, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
         f = self.fluid
         pa.u[f] = us[f] - dt / rho * gx[f]

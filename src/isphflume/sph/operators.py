@@ -316,3 +316,17 @@ def keep_off_walls(ptr, idx, x, z, u, w, nx, nz, kind, wall_kind, fluid, gap):
                 w[i] -= vn * nz[best]
             moved += 1
     return moved
+
+
+@njit(cache=True, parallel=True)
+def fluid_neighbour_count(ptr, idx, fluid):
+    """How many fluid neighbours each particle has (0 for inactive particles)."""
+    n = ptr.size - 1
+    out = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        c = 0
+        for k in range(ptr[i], ptr[i + 1]):
+            if fluid[idx[k]]:
+                c += 1
+        out[i] = c
+    return out
