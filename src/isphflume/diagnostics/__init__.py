@@ -1,0 +1,23 @@
+"""Diagnostics the simulation loop computes from particle arrays (pure numpy, SI units)."""
+
+from isphflume.diagnostics.solitary import (
+    crest,
+    decay_coefficient,
+    fit_celerity,
+    gauge_elevation,
+    profile_rms_error,
+    surface_elevation,
+    velocity_profile,
+    velocity_profile_error,
+)
+
+__all__ = [
+    "crest",
+    "decay_coefficient",
+    "fit_celerity",
+    "gauge_elevation",
+    "profile_rms_error",
+    "surface_elevation",
+    "velocity_profile",
+    "velocity_profile_error",
+]
