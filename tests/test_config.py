@@ -507,5 +507,6 @@ def test_to_toml_round_trips_solitary_measure(tmp_path: Path):
 
 @pytest.mark.parametrize("name", config.builtin_cases())
 def test_to_toml_writes_measure_only_for_solitary(name):
-    assert "[measure]" not in to_toml(load_case(name))
+    case = load_case(name)
+    assert ("[measure]" in to_toml(case)) == (case.kind == "solitary")
     assert "[measure]" in to_toml(validate(SOLITARY))

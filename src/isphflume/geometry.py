@@ -120,3 +120,19 @@ def dambreak_tank(
         fx, fz = np.concatenate([fx, bx]), np.concatenate([fz, bz])
     wx, wz, wk, wl, _, _ = tank_walls(length, height, dx, layers)
     return assemble_particles(fx, fz, wx, wz, wk, wl)
+
+
+def solitary_flume(
+    depth: float, length: float, height: float, dx: float, layers: int = 3
+) -> Particles:
+    """The paper's channel (section 6, fig. 4): still water of ``depth`` over a flat bed,
+    ``length`` long, walls ``height`` tall (m).  The left wall above the bed (its wall
+    column and the dummies behind it) is the piston paddle: those particles are flagged
+    ``moving``; the bed, its dummies and the far wall are fixed."""
+    _cells(depth, dx, "flume.depth")
+    nl = int(round(length / dx))
+    nh = int(round(height / dx))
+    fx, fz = fluid_block(0.0, nl * dx, 0.0, depth, dx)
+    wx, wz, wk, wl, ii, jj = tank_walls(nl * dx, nh * dx, dx, layers)
+    moving = (ii <= -1) & (jj >= 0)
+    return assemble_particles(fx, fz, wx, wz, wk, wl, moving)

@@ -24,6 +24,8 @@ from .model import Flume, Physics
 from .output.files import write_json_atomic
 from .particles import FLUID
 from .sph.ppe import PPESolveError, PressureSolver
+from .theory.solitary import SolitaryWave
+from .theory.wavemaker import paddle_motion
 
 
 class SimulationError(RuntimeError):
@@ -33,6 +35,7 @@ class SimulationError(RuntimeError):
 def build(case: Case) -> Flume:
     """The flume of a case: particles on the lattice, physics and the pressure solver."""
     dx, layers = case.resolution.dx, case.resolution.dummy_layers
+    paddle = None
     if case.kind == "hydrostatic":
         t = case.tank
         particles = geometry.hydrostatic_tank(t.length, t.height, t.water_depth, dx, layers)
@@ -42,7 +45,11 @@ def build(case: Case) -> Flume:
             t.length, t.height, d.column_width, d.column_height, d.downstream_depth, dx, layers
         )
     else:
-        raise NotImplementedError(f"case kind '{case.kind}' is not built yet")
+        f = case.flume
+        particles = geometry.solitary_flume(
+            f.depth, f.length_factor * f.depth, f.height_factor * f.depth, dx, layers
+        )
+        paddle = paddle_motion(wave_of(case), case.wave.start_fraction)
     s = case.solver
     solver = PressureSolver(
         method=s.ppe,
@@ -51,7 +58,12 @@ def build(case: Case) -> Flume:
         maxiter=s.maxiter,
         rebuild_iterations=s.amg_rebuild_iterations,
     )
-    return Flume(particles, Physics.from_case(case), solver)
+    return Flume(particles, Physics.from_case(case), solver, paddle=paddle)
+
+
+def wave_of(case: Case) -> SolitaryWave:
+    """The target solitary wave of a solitary case (theory.solitary)."""
+    return SolitaryWave(case.flume.depth, case.wave.epsilon, case.wave.order, case.fluid.gravity)
 
 
 # ----------------------------------------------------------------------------- diagnostics
@@ -165,8 +177,12 @@ def run(
     dts: list[float] = []
     status, reason = "completed", None
 
+    probe = SolitaryProbe(case, flume) if case.kind == "solitary" else None
+
     def sample() -> None:
         f = flume.fluid
+        if probe is not None:
+            probe.sample()
         samples["t"].append(flume.time)
         samples["max_speed"].append(float(np.hypot(pa.u[f], pa.w[f]).max()))
         if case.kind == "dambreak":
@@ -179,6 +195,8 @@ def run(
             if flume.time >= next_sample - eps:
                 sample()
                 next_sample += case.output.diagnostics_interval
+            if probe is not None:
+                probe.at_times()
             if series is not None and flume.time >= next_snapshot - eps:
                 series.write(flume.time, pa)
                 next_snapshot += case.output.snapshot_interval
@@ -187,6 +205,8 @@ def run(
             dt = flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max)
             # land on the next output time (and the end) rather than step past it
             targets = [tm.end, next_sample]
+            if probe is not None:
+                targets.extend(probe.pending_times())
             if series is not None:
                 targets.append(next_snapshot)
             dt = _land(dt, min(targets) - flume.time)
@@ -235,6 +255,9 @@ def run(
         summary["pressure_error_rel"] = hydrostatic_error(flume, case)
     if case.kind == "dambreak":
         summary.update(_dambreak_summary(case, samples))
+    if probe is not None:
+        summary.update(probe.summary())
+        probe.write_gauges(folder / "gauges.csv")
     write_json_atomic(folder / "summary.json", summary)
     if case.output.figures:
         try:
@@ -248,6 +271,160 @@ def run(
         log.error("run failed: %s", reason)
         raise SimulationError(reason)
     return summary
+
+
+class SolitaryProbe:
+    """What the flume measures of the generated wave (figures 5-8 of the paper).
+
+    Every diagnostics interval: the free surface eta(x) (diagnostics.surface_elevation on
+    bins of 2 dx), the crest position and height, eta at the gauges and the paddle's
+    displacement.  At each ``measure.snapshot_times`` the profile against the Grimshaw
+    profile aligned at the measured crest, and at ``measure.profile_time`` u and w over
+    the depth at the profile stations against theory at the measured crest position.
+    """
+
+    def __init__(self, case: Case, flume: Flume) -> None:
+        from . import diagnostics as dg
+
+        self.dg = dg
+        self.case, self.flume = case, flume
+        self.wave = wave_of(case)
+        self.depth = case.flume.depth
+        self.dx = case.resolution.dx
+        length = case.flume.length_factor * self.depth
+        self.x_grid = np.arange(self.dx, length, self.dx)
+        pa = flume.particles
+        self.x0_paddle = float(pa.x[pa.moving & (pa.kind == 1)].max())
+        self.rows: list[list[float]] = []  # t, paddle x, x_crest, eta_crest, gauges...
+        self.snapshots: dict[str, dict[str, Any]] = {}
+        self.velocity: dict[str, dict[str, Any]] = {}
+        self._todo = sorted(case.measure.snapshot_times)
+        self._profile_done = False
+
+    def _eta(self) -> np.ndarray:
+        pa, f = self.flume.particles, self.flume.fluid
+        return self.dg.surface_elevation(
+            pa.x, pa.z, pa.free_surface, f, self.depth, self.dx, self.x_grid
+        )
+
+    def _crest(self, eta: np.ndarray) -> tuple[float, float]:
+        # the wave, not the water piled against the paddle: look beyond 2 depths from it
+        pa = self.flume.particles
+        paddle = float(pa.x[pa.moving & (pa.kind == 1)].max())
+        ok = self.x_grid > paddle + 2.0 * self.depth
+        if not ok.any():
+            return float("nan"), float("nan")
+        return self.dg.crest(self.x_grid[ok], eta[ok])
+
+    def pending_times(self) -> list[float]:
+        out = [t for t in self._todo]
+        if not self._profile_done:
+            out.append(self.case.measure.profile_time)
+        return [t for t in out if t > self.flume.time + 1e-12]
+
+    def sample(self) -> None:
+        pa, f = self.flume.particles, self.flume.fluid
+        eta = self._eta()
+        xc, hc = self._crest(eta)
+        paddle = float(pa.x[pa.moving & (pa.kind == 1)].max()) - self.x0_paddle
+        gauges = [
+            self.dg.gauge_elevation(pa.x, pa.z, f, self.depth, self.dx, xg)
+            for xg in self.case.measure.gauges
+        ]
+        self.rows.append([self.flume.time, paddle, xc, hc, *gauges])
+
+    def at_times(self) -> None:
+        t = self.flume.time
+        while self._todo and t >= self._todo[0] - 1e-9:
+            self._todo.pop(0)
+            eta = self._eta()
+            xc, hc = self._crest(eta)
+            window = 2.0 * self.depth / max(self.wave.alpha, 1e-6)
+            err = self.dg.profile_rms_error(self.x_grid, eta, self.wave, xc, window)
+            theory_x = float(self.flume.paddle.crest_position(t))
+            self.snapshots[f"{t:g}"] = {
+                "x_crest": xc,
+                "x_crest_theory": theory_x,
+                "height": hc,
+                "height_error_percent": 100.0 * (hc - self.wave.height) / self.wave.height,
+                "profile_rms_error": err,
+                "x": self.x_grid.tolist(),
+                "eta": [None if not np.isfinite(v) else float(v) for v in eta],
+            }
+        if not self._profile_done and t >= self.case.measure.profile_time - 1e-9:
+            self._profile_done = True
+            pa, f = self.flume.particles, self.flume.fluid
+            xc, _ = self._crest(self._eta())
+            for xs in self.case.measure.profile_stations:
+                z, u, w = self.dg.velocity_profile(pa.x, pa.z, pa.u, pa.w, f, xs, self.dx)
+                err_u, err_w = self.dg.velocity_profile_error(z, u, w, self.wave, xs, 0.0, xc)
+                self.velocity[f"{xs:g}"] = {
+                    "t": t,
+                    "x_crest": xc,
+                    "error_u": err_u,
+                    "error_w": err_w,
+                    "z": z.tolist(),
+                    "u": u.tolist(),
+                    "w": w.tolist(),
+                }
+
+    def summary(self) -> dict[str, Any]:
+        wave, paddle = self.wave, self.flume.paddle
+        rows = np.asarray(self.rows, dtype=float)
+        theory = {
+            "celerity": wave.celerity,
+            "froude": wave.froude,
+            "alpha": wave.alpha,
+            "height": wave.height,
+            "stroke": paddle.stroke,
+            "paddle_velocity_max": paddle.velocity_max,
+            "duration": paddle.duration,
+            "decay_coefficient": wave.decay_coefficient,
+        }
+        measured: dict[str, Any] = {}
+        if rows.size:
+            t, xc, hc = rows[:, 0], rows[:, 2], rows[:, 3]
+            # formed: the paddle has stopped and the crest is 5 depths out
+            formed = (t >= paddle.duration) & (xc > 5.0 * self.depth) & np.isfinite(xc)
+            measured["celerity"] = self.dg.fit_celerity(t[formed], xc[formed])
+            measured["celerity_error_percent"] = (
+                100.0 * (measured["celerity"] - wave.celerity) / wave.celerity
+            )
+            measured["stroke"] = float(np.nanmax(rows[:, 1]))
+            if formed.any():
+                h0 = float(hc[formed][0])
+                measured["height_at_formation"] = h0
+                measured["time_of_formation"] = float(t[formed][0])
+                measured["height_loss_percent"] = {
+                    f"{a:.3g}": 100.0 * (b - h0) / h0
+                    for a, b in zip(t[formed][::10], hc[formed][::10], strict=True)
+                }
+        measured["height_error_percent"] = {
+            k: v["height_error_percent"] for k, v in self.snapshots.items()
+        }
+        measured["profile_rms_error"] = {
+            k: v["profile_rms_error"] for k, v in self.snapshots.items()
+        }
+        measured["velocity_profile_error"] = {
+            k: {"u": v["error_u"], "w": v["error_w"], "t": v["t"]} for k, v in self.velocity.items()
+        }
+        return {
+            "theory": theory,
+            "measured": measured,
+            "crest": [[r[0], r[2], r[3]] for r in self.rows],
+            "paddle": [[r[0], r[1]] for r in self.rows],
+            "snapshots": self.snapshots,
+            "velocity_profiles": self.velocity,
+        }
+
+    def write_gauges(self, path: Path) -> None:
+        head = "t_s,paddle_m,x_crest_m,eta_crest_m," + ",".join(
+            f"eta_at_{g:g}m" for g in self.case.measure.gauges
+        )
+        body = "\n".join(",".join(f"{v:.6g}" for v in r) for r in self.rows)
+        from .output.files import write_text_atomic
+
+        write_text_atomic(path, head + "\n" + body + "\n")
 
 
 def _land(dt: float, gap: float) -> float:

@@ -115,6 +115,110 @@ def dambreak_figures(case, flume, summary: dict[str, Any], folder: Path) -> list
     return out
 
 
+def field_figure(flume, values, label: str, path: Path, title: str) -> Path:
+    pa, f = flume.particles, flume.fluid
+    fig, ax = plt.subplots(figsize=(10, 3))
+    sc = ax.scatter(pa.x[f], pa.z[f], s=1.5, c=values[f], cmap="coolwarm", lw=0)
+    fig.colorbar(sc, ax=ax, label=label)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def solitary_figures(case, flume, summary: dict[str, Any], folder: Path) -> list[Path]:
+    """Figures 5-11 of the paper from a solitary run (see the module docstring)."""
+    from ..simulation import wave_of
+
+    wave, paddle = wave_of(case), flume.paddle
+    h, H = case.flume.depth, wave.height
+    out = []
+    # fig. 5: eta(x) at the snapshot times beside Grimshaw at the theoretical crest
+    fig, ax = plt.subplots(figsize=(10, 3.5))
+    for k, (t, snap) in enumerate(summary.get("snapshots", {}).items()):
+        x = np.asarray(snap["x"])
+        eta = np.array([np.nan if v is None else v for v in snap["eta"]])
+        ax.plot(x, eta / h, f"C{k}-", lw=1.2, label=f"ISPH t = {t} s")
+        ax.plot(x, wave.eta(x, 0.0, x0=snap["x_crest_theory"]) / h, f"C{k}--", lw=1)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel(r"$\eta / h$")
+    ax.set_title(f"free surface (dashed: Grimshaw, eps = {wave.epsilon:g}, h = {h:g} m)")
+    ax.legend(fontsize=8)
+    out.append(_save(fig, folder / "fig5_free_surface.png"))
+    rows = np.asarray([r for r in summary.get("crest", [])], dtype=float)
+    if rows.size:
+        t = rows[:, 0]
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.5))
+        a1.plot(t, rows[:, 1], "C0.", ms=3, label="ISPH crest")
+        a1.plot(t, paddle.crest_position(t), "k--", label="theory C (t - t_c)")
+        a1.set_xlabel("t (s)")
+        a1.set_ylabel("crest x (m)")
+        a1.legend()
+        a2.plot(t, rows[:, 2] / H, "C1.", ms=3)
+        a2.axhline(1.0, color="k", ls="--")
+        a2.set_xlabel("t (s)")
+        a2.set_ylabel("crest height / H")
+        m = summary.get("measured", {})
+        a1.set_title(
+            f"celerity {m.get('celerity', float('nan')):.3f} m/s (theory {wave.celerity:.3f})"
+        )
+        out.append(_save(fig, folder / "crest.png"))
+        # fig. 6: paddle motion
+        pr = np.asarray(summary.get("paddle", []), dtype=float)
+        fig, ax = plt.subplots(figsize=(5, 3.5))
+        tt = np.linspace(0, max(t.max(), paddle.duration), 400)
+        ax.plot(tt, [paddle.position_at(v) for v in tt], "k-", label="Goring (theory)")
+        ax.plot(pr[:, 0], pr[:, 1], "C0.", ms=3, label="flume paddle")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("paddle displacement (m)")
+        ax.legend()
+        out.append(_save(fig, folder / "fig6_paddle.png"))
+    # fig. 7: gauges
+    gauges = case.measure.gauges
+    if rows.size and gauges:
+        data = np.loadtxt(folder.parent / "gauges.csv", delimiter=",", skiprows=1, ndmin=2)
+        fig, ax = plt.subplots(figsize=(10, 3.5))
+        for k, xg in enumerate(gauges):
+            ax.plot(data[:, 0], data[:, 4 + k] / h, f"C{k}-", lw=1, label=f"x = {xg:g} m")
+            ax.plot(
+                data[:, 0],
+                wave.eta(xg, data[:, 0], x0=-wave.celerity * paddle.crest_time) / h,
+                f"C{k}--",
+                lw=1,
+            )
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(r"$\eta / h$")
+        ax.set_title("gauges (dashed: theory)")
+        ax.legend(fontsize=8)
+        out.append(_save(fig, folder / "fig7_gauges.png"))
+    # fig. 8: velocity profiles
+    vp = summary.get("velocity_profiles", {})
+    if vp:
+        fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+        g = case.fluid.gravity
+        c0 = np.sqrt(g * h)
+        for k, (xs, v) in enumerate(vp.items()):
+            z = np.asarray(v["z"])
+            zz = np.linspace(0, z.max() if z.size else h, 50)
+            xs_f = float(xs)
+            axes[0].plot(np.asarray(v["u"]) / c0, z / h, f"C{k}.", ms=4, label=f"x = {xs} m")
+            axes[0].plot(wave.u(xs_f, zz, 0.0, x0=v["x_crest"]) / c0, zz / h, f"C{k}-")
+            axes[1].plot(np.asarray(v["w"]) / c0, z / h, f"C{k}.", ms=4)
+            axes[1].plot(wave.w(xs_f, zz, 0.0, x0=v["x_crest"]) / c0, zz / h, f"C{k}-")
+        axes[0].set_xlabel(r"$u/\sqrt{gh}$")
+        axes[1].set_xlabel(r"$w/\sqrt{gh}$")
+        axes[0].set_ylabel("z / h")
+        axes[0].legend()
+        fig.suptitle("velocity over depth (lines: Grimshaw at the measured crest)")
+        out.append(_save(fig, folder / "fig8_velocity.png"))
+    pa = flume.particles
+    t = flume.time
+    out.append(field_figure(flume, pa.p, "p (Pa)", folder / "fig9_pressure.png", f"t = {t:.2f} s"))
+    out.append(field_figure(flume, pa.u, "u (m/s)", folder / "fig10_u.png", f"t = {t:.2f} s"))
+    out.append(field_figure(flume, pa.w, "w (m/s)", folder / "fig11_w.png", f"t = {t:.2f} s"))
+    return out
+
+
 def figures(case, flume, summary: dict[str, Any], folder: str | Path) -> list[Path]:
     """Every figure for this case kind; returns the paths written."""
     folder = Path(folder)
@@ -122,4 +226,4 @@ def figures(case, flume, summary: dict[str, Any], folder: str | Path) -> list[Pa
         return hydrostatic_figure(case, flume, summary, folder)
     if case.kind == "dambreak":
         return dambreak_figures(case, flume, summary, folder)
-    return [particles_figure(flume, folder / "particles.png")]
+    return solitary_figures(case, flume, summary, folder)
