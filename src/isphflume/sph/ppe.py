@@ -188,7 +188,14 @@ class PressureSolver:
             a = a.copy()
             a.sum_duplicates()
             a.sort_indices()
-            self._ml = pyamg.smoothed_aggregation_solver(a, max_coarse=200, keep=False)
+            # pyamg estimates spectral radii from random start vectors (numpy's global
+            # generator): seed it here so that a run is repeatable, and restore it after
+            state = np.random.get_state()
+            np.random.seed(20160303)
+            try:
+                self._ml = pyamg.smoothed_aggregation_solver(a, max_coarse=200, keep=False)
+            finally:
+                np.random.set_state(state)
             self._ml_size = a.shape[0]
             self.builds += 1
             return True
