@@ -4,14 +4,20 @@
 in this order:
 
 1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
-2. surface      div r on fluid and wall particles; below the threshold -> p = 0
+2. surface      div r + cone scan on fluid (sph.freesurface), splashes and dry walls
+                -> p = 0
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
-4. source       div u* (eq. 16) -> right-hand side rho/dt div u* of the PPE (eq. 8)
+4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
+                density-invariant relaxation term when on
 5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15)
-7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}); the paddle
-                moves to its prescribed position at t^{n+1}
+7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}), plus the
+                Fickian shift (Lind et al. 2012) when on; the paddle moves to its
+                prescribed position at t^{n+1}; a safeguard keeps fluid off the walls
+
+Wall particles are unknowns of the same PPE, with Neumann rows (see sph.ppe) instead of
+eq. 19: dp/dn = rho (g - a_wall) . n + rho/dt (u - u_wall) . n.
 
 A step is a plain method over flat arrays: a test can build a Flume from ten particles.
 Units: SI (m, s, kg, Pa).
@@ -275,9 +281,9 @@ class Flume:
             pa.x[f] += dt * pa.u[f]
             pa.z[f] += dt * pa.w[f]
         if ph.shifting > 0:
-            band = surface | (pa.div_r < 1.7)
+            shift_band = surface | (pa.div_r < 1.7)  # tangential shifts only here
             sx, sz = op.shifting_displacement(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, band,
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, shift_band,
                 ph.shifting * ph.h**2, 0.1 * ph.dx,
             )  # fmt: skip
             # carry the velocity with the shift: u(r + dr) = u + dr . grad u
@@ -293,7 +299,7 @@ class Flume:
             pa.z[f] += sz[f]
         if self.paddle is not None and pa.moving.any():
             pa.x[pa.moving] = self._x0_moving + self.paddle.position_at(self.time + dt)
-        # the paddle's and walls' velocity at this point is for the fluid: walls moved above
+        # safeguard: no fluid particle closer than dx/2 to a wall line (count kept)
         self.wall_corrections = op.keep_off_walls(
             nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z, pa.kind,
             WALL, self.fluid, 0.5 * ph.dx,

@@ -14,7 +14,17 @@ its wall particle link[j], so its coefficient goes to that column (section 4); a
 linked to i itself cancels.  A free-surface particle gets the Dirichlet row
 d_i p_i = 0 (d_i its natural diagonal), and its column is dropped from the other rows
 (its value, zero, moves to the right-hand side), which keeps the matrix symmetric where
-eq. 19 is.  Dummy links make it mildly nonsymmetric, hence BiCGSTAB by default.
+eq. 19 is.
+
+Row w of a wall particle is not eq. 19 but the discrete Neumann condition: its pressure
+extrapolated from its fluid neighbours f (weights W_wf, Adami et al. 2012),
+
+    sum_f W_wf (p_w - p_f) = rho sum_f W_wf [ (g - a_w) . r_wf + ((u_f - u_w) . n) (n . r_wf) / dt ],
+
+the first term hydrostatic (and the paddle's acceleration), the second removing the
+flow into the wall over the step (the projection's dp/dn = rho/dt (u* - u_wall) . n).
+The row is scaled to the fluid rows' diagonal.  Wall rows and dummy links make the
+matrix nonsymmetric, hence BiCGSTAB by default.
 """
 
 from __future__ import annotations
