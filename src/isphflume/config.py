@@ -168,7 +168,12 @@ class Measure(_Section):
         [2.0, 3.0],
         description="velocity-profile stations, m from the paddle's initial position (ascending)",
     )
-    profile_time: float = Field(1.5, gt=0, description="time of the velocity profiles, s")
+    profile_time: float = Field(
+        1.5,
+        gt=0,
+        description="velocity profiles are taken when the crest reaches each station,"
+        " not before this time, s",
+    )
     reflection_cutoff: bool = Field(
         True, description="stop gauge records when the wave reflected at the far wall returns"
     )

@@ -279,8 +279,9 @@ class SolitaryProbe:
     Every diagnostics interval: the free surface eta(x) (diagnostics.surface_elevation on
     bins of 2 dx), the crest position and height, eta at the gauges and the paddle's
     displacement.  At each ``measure.snapshot_times`` the profile against the Grimshaw
-    profile aligned at the measured crest, and at ``measure.profile_time`` u and w over
-    the depth at the profile stations against theory at the measured crest position.
+    profile aligned at the measured crest; u and w over the depth at each profile station
+    when the measured crest reaches it (not before ``measure.profile_time``), against
+    theory at the measured crest position.
     """
 
     def __init__(self, case: Case, flume: Flume) -> None:
@@ -299,7 +300,6 @@ class SolitaryProbe:
         self.snapshots: dict[str, dict[str, Any]] = {}
         self.velocity: dict[str, dict[str, Any]] = {}
         self._todo = sorted(case.measure.snapshot_times)
-        self._profile_done = False
 
     def _eta(self) -> np.ndarray:
         pa, f = self.flume.particles, self.flume.fluid
@@ -317,8 +317,8 @@ class SolitaryProbe:
         return self.dg.crest(self.x_grid[ok], eta[ok])
 
     def pending_times(self) -> list[float]:
-        out = [t for t in self._todo]
-        if not self._profile_done:
+        out = list(self._todo)
+        if self.flume.time < self.case.measure.profile_time:
             out.append(self.case.measure.profile_time)
         return [t for t in out if t > self.flume.time + 1e-12]
 
@@ -332,6 +332,7 @@ class SolitaryProbe:
             for xg in self.case.measure.gauges
         ]
         self.rows.append([self.flume.time, paddle, xc, hc, *gauges])
+        self._profiles(self.flume.time)
 
     def at_times(self) -> None:
         t = self.flume.time
@@ -351,22 +352,33 @@ class SolitaryProbe:
                 "x": self.x_grid.tolist(),
                 "eta": [None if not np.isfinite(v) else float(v) for v in eta],
             }
-        if not self._profile_done and t >= self.case.measure.profile_time - 1e-9:
-            self._profile_done = True
-            pa, f = self.flume.particles, self.flume.fluid
-            xc, _ = self._crest(self._eta())
-            for xs in self.case.measure.profile_stations:
-                z, u, w = self.dg.velocity_profile(pa.x, pa.z, pa.u, pa.w, f, xs, self.dx)
-                err_u, err_w = self.dg.velocity_profile_error(z, u, w, self.wave, xs, 0.0, xc)
-                self.velocity[f"{xs:g}"] = {
-                    "t": t,
-                    "x_crest": xc,
-                    "error_u": err_u,
-                    "error_w": err_w,
-                    "z": z.tolist(),
-                    "u": u.tolist(),
-                    "w": w.tolist(),
-                }
+
+    def _profiles(self, t: float) -> None:
+        """u, w over the depth at each station once the measured crest has reached it
+        (and not before ``measure.profile_time``), against Grimshaw at that crest."""
+        if t < self.case.measure.profile_time - 1e-9:
+            return
+        todo = [xs for xs in self.case.measure.profile_stations if f"{xs:g}" not in self.velocity]
+        if not todo:
+            return
+        pa, f = self.flume.particles, self.flume.fluid
+        xc, _ = self._crest(self._eta())
+        if not np.isfinite(xc):
+            return
+        for xs in todo:
+            if xc < xs:
+                continue
+            z, u, w = self.dg.velocity_profile(pa.x, pa.z, pa.u, pa.w, f, xs, self.dx)
+            err_u, err_w = self.dg.velocity_profile_error(z, u, w, self.wave, xs, 0.0, xc)
+            self.velocity[f"{xs:g}"] = {
+                "t": t,
+                "x_crest": xc,
+                "error_u": err_u,
+                "error_w": err_w,
+                "z": z.tolist(),
+                "u": u.tolist(),
+                "w": w.tolist(),
+            }
 
     def summary(self) -> dict[str, Any]:
         wave, paddle = self.wave, self.flume.paddle
