@@ -170,9 +170,13 @@ class Flume:
         pa.div_r = op.divergence_of_position(
             nb.ptr, nb.xij, nb.zij, nb.fij, self.vol, self.active, nb.idx
         )
+        grad_c = op.concentration_gradient(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid
+        )  # used by the surface scan and by shifting
         surface = free_surface(
-            pa.div_r, self.fluid, ph.free_surface_threshold, nb, self.vol, ph.free_surface_scan
-        )
+            pa.div_r, self.fluid, ph.free_surface_threshold, nb, self.vol,
+            ph.free_surface_scan, grad_c,
+        )  # fmt: skip
         # a splash: a fluid particle with few fluid neighbours carries no pressure
         surface |= self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, self.fluid) < 6)
         wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, 0.5 * ph.dx)
@@ -283,7 +287,7 @@ class Flume:
         if ph.shifting > 0:
             shift_band = surface | (pa.div_r < 1.7)  # tangential shifts only here
             sx, sz = op.shifting_displacement(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, shift_band,
+                grad_c[0], grad_c[1], self.fluid, shift_band,
                 ph.shifting * ph.h**2, 0.1 * ph.dx,
             )  # fmt: skip
             # carry the velocity with the shift: u(r + dr) = u + dr . grad u

@@ -22,7 +22,6 @@ from . import geometry
 from .config import Case
 from .model import Flume, Physics
 from .output.files import write_json_atomic
-from .particles import FLUID
 from .sph.ppe import PPESolveError, PressureSolver
 from .theory.solitary import SolitaryWave
 from .theory.wavemaker import paddle_motion
@@ -476,4 +475,4 @@ def _dambreak_summary(case: Case, samples: dict[str, list]) -> dict[str, Any]:
     return out
 
 
-__all__ = ["run", "build", "SimulationError", "check_state", "FLUID"]
+__all__ = ["run", "build", "wave_of", "SimulationError", "check_state", "SolitaryProbe"]

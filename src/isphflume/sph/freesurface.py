@@ -22,22 +22,20 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .operators import concentration_gradient
+
 COS_CONE = np.sqrt(0.5)  # cos 45 degrees
 
 
 @njit(cache=True, parallel=True)
-def _scan(ptr, idx, xij, zij, fij, vol, fluid, candidate, cos_cone):
+def _scan(ptr, idx, xij, zij, gcx, gcz, fluid, candidate, cos_cone):
     n = ptr.size - 1
     out = np.zeros(n, dtype=np.bool_)
     for i in prange(n):
         if not candidate[i]:
             continue
-        cx = 0.0
-        cz = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            c = vol[idx[k]] * fij[k]
-            cx += c * xij[k]
-            cz += c * zij[k]
+        cx = gcx[i]
+        cz = gcz[i]
         g = np.sqrt(cx * cx + cz * cz)
         if g == 0.0:
             continue  # a full, symmetric support: interior
@@ -63,9 +61,16 @@ def free_surface(
     nb=None,
     vol: np.ndarray | None = None,
     scan: bool = True,
+    grad_c: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
-    """Boolean flags of free-surface fluid particles (see the module docstring)."""
+    """Boolean flags of free-surface fluid particles (see the module docstring).
+
+    ``grad_c``: grad C from :func:`.operators.concentration_gradient`, if the caller has
+    it already (the step computes it once for this and for shifting).
+    """
     candidate = (div_r < threshold) & fluid
     if not scan:
         return candidate
-    return _scan(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, fluid, candidate, COS_CONE)
+    if grad_c is None:
+        grad_c = concentration_gradient(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, candidate)
+    return _scan(nb.ptr, nb.idx, nb.xij, nb.zij, grad_c[0], grad_c[1], fluid, candidate, COS_CONE)

@@ -241,18 +241,14 @@ def gradient_correction(ptr, idx, xij, zij, fij, vol, fluid):
 
 
 @njit(cache=True, parallel=True)
-def shifting_displacement(ptr, idx, xij, zij, fij, vol, fluid, surface_band, coeff, cap):
-    """Fickian particle shift dr_i = -D grad C_i, grad C_i = sum_j V_j grad_i W_ij.
-
-    Lind et al. (2012): D = coeff (m^2, the case's A h^2); on particles of the
-    free-surface band only the part tangential to the surface is kept (the normal is
-    -grad C / |grad C|), so the surface is not pulled apart; |dr| is capped at ``cap``.
-    """
+def concentration_gradient(ptr, idx, xij, zij, fij, vol, mask):
+    """grad C_i = sum_j V_j grad_i W_ij on ``mask`` (1/m): zero inside a uniform
+    support, pointing into the fluid where the support is truncated."""
     n = ptr.size - 1
-    sx = np.zeros(n)
-    sz = np.zeros(n)
+    gx = np.zeros(n)
+    gz = np.zeros(n)
     for i in prange(n):
-        if not fluid[i]:
+        if not mask[i]:
             continue
         cx = 0.0
         cz = 0.0
@@ -260,6 +256,27 @@ def shifting_displacement(ptr, idx, xij, zij, fij, vol, fluid, surface_band, coe
             c = vol[idx[k]] * fij[k]
             cx += c * xij[k]
             cz += c * zij[k]
+        gx[i] = cx
+        gz[i] = cz
+    return gx, gz
+
+
+@njit(cache=True, parallel=True)
+def shifting_displacement(gcx, gcz, fluid, surface_band, coeff, cap):
+    """Fickian particle shift dr_i = -D grad C_i (grad C from :func:`concentration_gradient`).
+
+    Lind et al. (2012): D = coeff (m^2, the case's A h^2); on particles of the
+    free-surface band only the part tangential to the surface is kept (the normal is
+    -grad C / |grad C|), so the surface is not pulled apart; |dr| is capped at ``cap``.
+    """
+    n = gcx.size
+    sx = np.zeros(n)
+    sz = np.zeros(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        cx = gcx[i]
+        cz = gcz[i]
         dx = -coeff * cx
         dz = -coeff * cz
         if surface_band[i]:
