@@ -1,13 +1,15 @@
 """The ``isphflume`` command line.
 
-    isphflume run CASE [--out DIR] [--set key=value]... [--force] [--quiet]
+    isphflume run CASE [--out DIR] [--set key=value]... [--force] [--check] [--quiet]
+    isphflume run --resume DIR
     isphflume cases
     isphflume theory ...        (the analytic tools, from isphflume.theory.cli)
 
 Errors a person can fix (a bad case, a bad --set, a run folder in the way) are one line
 ``error: ...`` on stderr with exit code 2, like click's own usage errors, and are found
 before anything is written.  A run interrupted with Ctrl-C exits 130 and says where its
-folder is; a run that fails logs the traceback to its ``run.log`` and exits 1.
+folder is; SIGINT or SIGTERM first writes a checkpoint that ``--resume`` continues from.
+A run that fails logs the traceback to its ``run.log`` and exits 1.
 """
 
 from __future__ import annotations
@@ -91,7 +93,9 @@ def _root(
 
 @app.command()
 def run(
-    case: Annotated[str, typer.Argument(help="A built-in case name or a .toml case file.")],
+    case: Annotated[
+        str | None, typer.Argument(help="A built-in case name or a .toml case file.")
+    ] = None,
     out: Annotated[
         Path | None,
         typer.Option("--out", "-o", help="Run folder (default: a new folder under ./runs)."),
@@ -103,9 +107,24 @@ def run(
     force: Annotated[
         bool, typer.Option("--force", help="Reuse a non-empty --out, replacing its run outputs.")
     ] = False,
+    resume: Annotated[
+        Path | None,
+        typer.Option("--resume", help="Continue the run in this folder from its last checkpoint."),
+    ] = None,
+    check: Annotated[
+        bool,
+        typer.Option("--check", help="Only validate the case and print it resolved; run nothing."),
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:
-    """Run a case and write its run folder (case.toml, run.log, snapshots, summary.json)."""
+    """Run a case and write its run folder (case.toml, run.log, snapshots, checkpoint,
+    summary.json); or continue a stopped one with --resume FOLDER."""
+    if resume is not None:
+        if case is not None or sets or out is not None or force or check:
+            raise _fail("--resume FOLDER takes no CASE, --set, --out, --force or --check")
+        return _resume(resume, quiet)
+    if case is None:
+        raise _fail("give a CASE (a built-in name or a .toml file), or --resume FOLDER")
     # Everything that can be wrong with the input is checked before the folder is touched.
     try:
         resolved = load_case(case, sets or [])
@@ -113,6 +132,9 @@ def run(
         raise _fail(str(err)) from None
     except (OSError, UnicodeDecodeError) as err:
         raise _fail(f"cannot read case '{case}': {err}") from None
+    if check:
+        typer.echo(to_toml(resolved), nl=False)
+        return
     try:
         from isphflume.simulation import run as run_simulation
     except ImportError as err:
@@ -132,12 +154,54 @@ def run(
     logger.info("isphflume %s: case '%s' (%s) in %s", __version__, resolved.name, case, folder)
     if sets:
         logger.info("overrides: %s", " ".join(sets))
+    _execute(lambda progress: run_simulation(resolved, folder, progress, logger),
+             folder, resolved.time.end, quiet, logger)  # fmt: skip
+
+
+def _resume(folder: Path, quiet: bool) -> None:
+    from isphflume.output.checkpoint import CheckpointError, load_checkpoint
+    from isphflume.output.files import read_json
+    from isphflume.simulation import resume as resume_simulation
+
+    if not folder.is_dir():
+        raise _fail(f"--resume '{folder}' is not a folder")
     try:
-        with RunProgress(resolved.time.end, enabled=not quiet) as bar:
-            summary = run_simulation(resolved, folder, progress=bar.update, log=logger)
-    except KeyboardInterrupt:
+        previous = read_json(folder / "summary.json")
+    except (OSError, ValueError):
+        previous = {}
+    if isinstance(previous, dict) and previous.get("status") == "completed":
+        typer.echo(f"run in '{folder}' already completed; nothing to resume")
+        return
+    try:
+        resolved = load_case(str(folder / "case.toml"))
+        load_checkpoint(folder)
+    except (CaseError, CheckpointError, OSError) as err:
+        raise _fail(f"cannot resume '{folder}': {err}") from None
+    logger = setup_log(folder)
+    logger.info("isphflume %s: resuming the run in %s", __version__, folder)
+    _execute(lambda progress: resume_simulation(folder, progress, logger),
+             folder, resolved.time.end, quiet, logger)  # fmt: skip
+
+
+def _execute(job, folder: Path, end: float, quiet: bool, logger) -> None:
+    """Run ``job(progress)`` under a progress bar; report how it ended."""
+    try:
+        with RunProgress(end, enabled=not quiet) as bar:
+            summary = job(bar.update)
+    except KeyboardInterrupt as err:
+        if getattr(err, "folder", None) is not None:  # simulation.RunInterrupted
+            typer.echo(
+                f"interrupted: {err}; checkpoint written."
+                f" Resume with: isphflume run --resume {folder}",
+                err=True,
+            )
+            raise typer.Exit(130) from None
         logger.warning("interrupted by the user")
-        typer.echo(f"interrupted: the run stopped early; its folder is {folder}", err=True)
+        typer.echo(
+            f"interrupted: the run stopped early; its folder is {folder}"
+            f" (resume from its last checkpoint with: isphflume run --resume {folder})",
+            err=True,
+        )
         raise typer.Exit(130) from None
     except Exception as err:
         logger.exception("run failed")

@@ -124,6 +124,12 @@ class Output(_Section):
     diagnostics_interval: float = Field(
         0.02, gt=0, description="simulated seconds between diagnostic samples"
     )
+    checkpoint_interval: float = Field(
+        1.0, gt=0, description="simulated seconds between checkpoints (checkpoint.pkl)"
+    )
+    checkpoint_wall: float = Field(
+        120.0, gt=0, description="wall seconds after which a checkpoint is written anyway"
+    )
 
 
 class Tank(_Section):

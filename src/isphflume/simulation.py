@@ -5,7 +5,15 @@ adaptive time step of eq. 20 (shortened to land exactly on snapshot times), writ
 ``.vtu`` snapshots and diagnostic samples on their schedules, checks every step for a
 blow-up, and ends by writing ``summary.json`` and the figures.  A run that fails writes
 ``summary.json`` with ``status: "failed"`` and the reason, keeps every file written
-before, and raises :class:`SimulationError`.
+before (and the last good checkpoint), and raises :class:`SimulationError`.
+
+Checkpoints (:mod:`isphflume.output.checkpoint`) are written at t = 0, every
+``output.checkpoint_interval`` simulated seconds, whenever ``output.checkpoint_wall``
+wall seconds have passed since the last one, at the end, and when SIGINT or SIGTERM
+arrives (the run then stops between two steps with :class:`RunInterrupted`).
+:func:`resume` continues from the last one; writing a checkpoint changes nothing in the
+run, so a resumed run ends bit for bit where an uninterrupted one does (same machine,
+same numba thread count).
 """
 
 from __future__ import annotations
@@ -147,129 +155,350 @@ def hydrostatic_error(flume: Flume, case: Case) -> float:
 # ----------------------------------------------------------------------------- the run
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """The run was stopped by SIGINT/SIGTERM after writing a checkpoint; resume it with
+    ``isphflume run --resume FOLDER`` (or :func:`resume`)."""
+
+    def __init__(self, folder: Path, time: float, steps: int) -> None:
+        super().__init__(f"interrupted at t = {time:.5g} s (step {steps})")
+        self.folder, self.time, self.steps = folder, time, steps
+
+
+class _StopSignals:
+    """While active (main thread only): the first SIGINT or SIGTERM sets ``requested``,
+    so the run stops between two steps with a checkpoint; a second one stops at once."""
+
+    def __init__(self) -> None:
+        self.requested: str | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _StopSignals:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame) -> None:
+        import signal
+
+        if self.requested is not None:  # the second one: no waiting for the step
+            raise KeyboardInterrupt
+        self.requested = signal.Signals(signum).name
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+
+
 def run(
     case: Case,
     folder: str | Path,
     progress: Callable[[dict[str, Any]], None] | None = None,
     log: logging.Logger | None = None,
 ) -> dict[str, Any]:
-    """Run ``case`` into ``folder``; return (and write) the summary."""
+    """Run ``case`` into ``folder``; return (and write) the summary.
+
+    A checkpoint (output.checkpoint) is written every ``output.checkpoint_interval``
+    simulated seconds, every ``output.checkpoint_wall`` wall seconds, at the end, and on
+    SIGINT/SIGTERM, which then stop the run with :class:`RunInterrupted`.
+    """
+    from .config import to_toml
+    from .output.files import write_text_atomic
+
+    r = _Run(case, Path(folder), log)
+    write_text_atomic(r.folder / "case.toml", to_toml(case))  # what --resume reads
+    return r.go(progress)
+
+
+def resume(
+    folder: str | Path,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    log: logging.Logger | None = None,
+) -> dict[str, Any]:
+    """Continue the run in ``folder`` from its checkpoint to the end; return the summary.
+
+    The case is the folder's ``case.toml``.  The resumed run ends with the same
+    particles and summary numbers (``wall_seconds`` aside) as one never stopped: bit for
+    bit on the same machine with the same number of numba threads.
+    Raises :class:`~isphflume.output.checkpoint.CheckpointError` without a usable one.
+    """
+    from .config import load_case
+    from .output.checkpoint import CheckpointError, load_checkpoint
+
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    log = log or logging.getLogger("isphflume")
-    wall0 = _time.perf_counter()
-    flume = build(case)
-    pa = flume.particles
-    n_fluid = int(flume.fluid.sum())
-    log.info("%d particles (%d fluid), h = %.4g m", pa.n, n_fluid, case.h)
+    case_file = folder / "case.toml"
+    if not case_file.is_file():
+        raise CheckpointError(f"'{folder}' is not a run folder (no case.toml)")
+    state = load_checkpoint(folder)
+    if state.get("case_toml") != case_file.read_text(encoding="utf-8"):
+        raise CheckpointError(
+            f"the checkpoint in '{folder}' was written for another case than its case.toml"
+        )
+    case = load_case(str(case_file))
+    r = _Run(case, folder, log)
+    r.restore(state)
+    return r.go(progress)
 
-    series = None
-    if case.output.vtk:
-        from .output.vtk import VtkSeries
 
-        series = VtkSeries(folder)
-    tm = case.time
-    next_snapshot = 0.0
-    next_sample = 0.0
-    samples: dict[str, list] = {"t": [], "max_speed": [], "front": [], "column": []}
-    ppe_iterations: list[int] = []
-    dts: list[float] = []
-    status, reason = "completed", None
+class _Run:
+    """One run: the flume, its outputs and schedules, and what it has gathered so far.
+    Everything here but the open files is in the checkpoint."""
 
-    probe = SolitaryProbe(case, flume) if case.kind == "solitary" else None
+    def __init__(self, case: Case, folder: Path, log: logging.Logger | None) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        self.case, self.folder = case, folder
+        self.log = log or logging.getLogger("isphflume")
+        self.flume = build(case)
+        self.series = None
+        if case.output.vtk:
+            from .output.vtk import VtkSeries
 
-    def sample() -> None:
-        f = flume.fluid
-        if probe is not None:
-            probe.sample()
-        samples["t"].append(flume.time)
-        samples["max_speed"].append(float(np.hypot(pa.u[f], pa.w[f]).max()))
+            self.series = VtkSeries(folder)
+        self.probe = SolitaryProbe(case, self.flume) if case.kind == "solitary" else None
+        self.next_snapshot = 0.0
+        self.next_sample = 0.0
+        self.next_checkpoint = 0.0
+        self.samples: dict[str, list] = {"t": [], "max_speed": [], "front": [], "column": []}
+        self.ppe_iterations: list[int] = []
+        self.dts: list[float] = []
+        self.wall_before = 0.0  # wall seconds spent before the checkpoint resumed from
+        self.resumed_from: float | None = None
+
+    # ------------------------------------------------------------------ checkpoint
+    def state(self, wall: float) -> dict[str, Any]:
+        from dataclasses import fields
+
+        from .config import to_toml
+
+        fl, pa = self.flume, self.flume.particles
+        return {
+            "version": _version(),
+            "case_toml": to_toml(self.case),
+            "flume": {
+                "particles": {f.name: getattr(pa, f.name) for f in fields(pa)},
+                "time": fl.time,
+                "steps": fl.steps,
+                "accel_max": fl.accel_max,
+                "wall_corrections": getattr(fl, "wall_corrections", 0),
+                "solver": fl.solver.state(),
+            },
+            "run": {
+                "next_snapshot": self.next_snapshot,
+                "next_sample": self.next_sample,
+                "next_checkpoint": self.next_checkpoint,
+                "samples": self.samples,
+                "ppe_iterations": self.ppe_iterations,
+                "dts": self.dts,
+                "vtk_entries": list(self.series.entries) if self.series else [],
+                "probe": self.probe.state() if self.probe else None,
+                "wall_seconds": wall,
+            },
+            "random_state": np.random.get_state(),
+        }
+
+    def restore(self, state: dict[str, Any]) -> None:
+        from .output.checkpoint import CheckpointError
+
+        fl, pa = self.flume, self.flume.particles
+        saved = state["flume"]["particles"]
+        if saved["x"].shape != pa.x.shape:
+            raise CheckpointError(
+                f"the checkpoint holds {saved['x'].size} particles; the case builds {pa.n}"
+            )
+        for name, array in saved.items():
+            setattr(pa, name, np.array(array, copy=True))
+        f = state["flume"]
+        fl.time, fl.steps, fl.accel_max = f["time"], f["steps"], f["accel_max"]
+        fl.wall_corrections = f["wall_corrections"]
+        fl.solver.restore(f["solver"])
+        r = state["run"]
+        self.next_snapshot, self.next_sample = r["next_snapshot"], r["next_sample"]
+        self.next_checkpoint = r["next_checkpoint"]
+        self.samples, self.ppe_iterations, self.dts = r["samples"], r["ppe_iterations"], r["dts"]
+        if self.series is not None:
+            self.series.entries = [tuple(e) for e in r["vtk_entries"]]
+        if self.probe is not None:
+            self.probe.restore(r["probe"])
+        self.wall_before = r["wall_seconds"]
+        np.random.set_state(state["random_state"])
+        self.resumed_from = fl.time
+
+    def checkpoint(self, wall: float) -> None:
+        from .output.checkpoint import save_checkpoint
+
+        save_checkpoint(self.folder, self.state(wall))
+
+    # ------------------------------------------------------------------ outputs
+    def sample(self) -> None:
+        fl, case = self.flume, self.case
+        pa, f = fl.particles, fl.fluid
+        if self.probe is not None:
+            self.probe.sample()
+        self.samples["t"].append(fl.time)
+        self.samples["max_speed"].append(float(np.hypot(pa.u[f], pa.w[f]).max()))
         if case.kind == "dambreak":
-            samples["front"].append(surge_front(flume, case))
-            samples["column"].append(column_height(flume, case))
+            self.samples["front"].append(surge_front(fl, case))
+            self.samples["column"].append(column_height(fl, case))
 
-    eps = 1e-12
-    try:
-        while True:
-            if flume.time >= next_sample - eps:
-                sample()
-                next_sample += case.output.diagnostics_interval
-            if probe is not None:
-                probe.at_times()
-            if series is not None and flume.time >= next_snapshot - eps:
-                series.write(flume.time, pa)
-                next_snapshot += case.output.snapshot_interval
-            if flume.time >= tm.end - eps:
-                break
-            dt = flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max)
-            # land on the next output time (and the end) rather than step past it
-            targets = [tm.end, next_sample]
-            if probe is not None:
-                targets.extend(probe.pending_times())
-            if series is not None:
-                targets.append(next_snapshot)
-            dt = _land(dt, min(targets) - flume.time)
-            info = flume.step(dt)
-            ppe_iterations.append(info.ppe_iterations)
-            dts.append(dt)
-            problem = check_state(flume, case, dt)
-            if problem:
-                raise SimulationError(f"step {flume.steps}, t = {flume.time:.5g} s: {problem}")
-            if progress is not None:
-                progress(
+    # ------------------------------------------------------------------ the loop
+    def go(self, progress: Callable[[dict[str, Any]], None] | None) -> dict[str, Any]:
+        case, fl, log = self.case, self.flume, self.log
+        pa, tm, out = fl.particles, case.time, case.output
+        wall0 = _time.perf_counter()
+        last_checkpoint = wall0
+
+        def wall() -> float:
+            return self.wall_before + _time.perf_counter() - wall0
+
+        if self.resumed_from is None:
+            log.info("%d particles (%d fluid), h = %.4g m", pa.n, int(fl.fluid.sum()), case.h)
+        else:
+            log.info("resumed from the checkpoint at t = %.6g s, step %d", fl.time, fl.steps)
+        status, reason = "completed", None
+        eps = 1e-12
+        with _StopSignals() as stop:
+            try:
+                while True:
+                    if fl.time >= self.next_sample - eps:
+                        self.sample()
+                        self.next_sample += out.diagnostics_interval
+                    if self.probe is not None:
+                        self.probe.at_times()
+                    if self.series is not None and fl.time >= self.next_snapshot - eps:
+                        self.series.write(fl.time, pa)
+                        self.next_snapshot += out.snapshot_interval
+                    done = fl.time >= tm.end - eps
+                    now = _time.perf_counter()
+                    if (
+                        done
+                        or stop.requested
+                        or fl.time >= self.next_checkpoint - eps
+                        or now - last_checkpoint >= out.checkpoint_wall
+                    ):
+                        while self.next_checkpoint <= fl.time + eps:
+                            self.next_checkpoint += out.checkpoint_interval
+                        self.checkpoint(wall())
+                        last_checkpoint = _time.perf_counter()
+                    if stop.requested:
+                        raise RunInterrupted(self.folder, fl.time, fl.steps)
+                    if done:
+                        break
+                    dt = fl.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max)
+                    # land on the next output time (and the end) rather than step past it
+                    targets = [tm.end, self.next_sample]
+                    if self.probe is not None:
+                        targets.extend(self.probe.pending_times())
+                    if self.series is not None:
+                        targets.append(self.next_snapshot)
+                    dt = _land(dt, min(targets) - fl.time)
+                    info = fl.step(dt)
+                    self.ppe_iterations.append(info.ppe_iterations)
+                    self.dts.append(dt)
+                    problem = check_state(fl, case, dt)
+                    if problem:
+                        raise SimulationError(f"step {fl.steps}, t = {fl.time:.5g} s: {problem}")
+                    if progress is not None:
+                        progress(
+                            {
+                                "time": fl.time,
+                                "end": tm.end,
+                                "step": fl.steps,
+                                "dt": dt,
+                                "ppe_iterations": info.ppe_iterations,
+                                "wall_seconds": wall(),
+                            }
+                        )
+            except PPESolveError as err:
+                status, reason = "failed", f"step {fl.steps + 1}, t = {fl.time:.5g} s: {err}"
+            except SimulationError as err:
+                status, reason = "failed", str(err)
+            except RunInterrupted as err:
+                log.warning(
+                    "stopped by %s at t = %.6g s (step %d) with a checkpoint; resume with:"
+                    " isphflume run --resume %s",
+                    stop.requested, fl.time, fl.steps, self.folder,
+                )  # fmt: skip
+                write_json_atomic(
+                    self.folder / "summary.json",
                     {
-                        "time": flume.time,
-                        "end": tm.end,
-                        "step": flume.steps,
-                        "dt": dt,
-                        "ppe_iterations": info.ppe_iterations,
-                        "wall_seconds": _time.perf_counter() - wall0,
-                    }
+                        "case": case.name,
+                        "kind": case.kind,
+                        "status": "interrupted",
+                        "reason": f"stopped by {stop.requested} at t = {fl.time:.6g} s"
+                        f" (step {fl.steps}); resume with: isphflume run --resume {self.folder}",
+                        "time": fl.time,
+                        "steps": fl.steps,
+                        "wall_seconds": wall(),
+                    },
                 )
-    except PPESolveError as err:
-        status, reason = "failed", f"step {flume.steps + 1}, t = {flume.time:.5g} s: {err}"
-    except SimulationError as err:
-        status, reason = "failed", str(err)
+                raise err from None
+        summary = self.summary(status, reason, wall())
+        if status == "failed":
+            summary["last_checkpoint_time"] = self._checkpoint_time()
+        write_json_atomic(self.folder / "summary.json", summary)
+        if out.figures:
+            try:
+                from .plots import flume as flume_plots
 
-    summary: dict[str, Any] = {
-        "case": case.name,
-        "kind": case.kind,
-        "status": status,
-        "reason": reason,
-        "time": flume.time,
-        "n_particles": pa.n,
-        "n_fluid": n_fluid,
-        "steps": flume.steps,
-        "dt_mean": float(np.mean(dts)) if dts else None,
-        "ppe_iterations_mean": float(np.mean(ppe_iterations)) if ppe_iterations else None,
-        "amg_builds": flume.solver.builds,
-        "wall_seconds": _time.perf_counter() - wall0,
-    }
-    f = flume.fluid
-    summary["max_speed"] = float(np.hypot(pa.u[f], pa.w[f]).max())
-    summary["max_speed_history"] = [
-        list(r) for r in zip(samples["t"], samples["max_speed"], strict=True)
-    ]
-    if case.kind == "hydrostatic":
-        summary["pressure_error_rel"] = hydrostatic_error(flume, case)
-    if case.kind == "dambreak":
-        summary.update(_dambreak_summary(case, samples))
-    if probe is not None:
-        summary.update(probe.summary())
-        probe.write_gauges(folder / "gauges.csv")
-    write_json_atomic(folder / "summary.json", summary)
-    if case.output.figures:
+                flume_plots.figures(case, fl, summary, self.folder / "figures")
+            except Exception as err:  # a figure must never lose a run
+                log.warning("figures failed: %s", err)
+        log.info("%s after %d steps, %.1f s", status, fl.steps, summary["wall_seconds"])
+        if status == "failed":
+            log.error("run failed: %s", reason)
+            raise SimulationError(reason)
+        return summary
+
+    def _checkpoint_time(self) -> float | None:
+        from .output.checkpoint import CheckpointError, load_checkpoint
+
         try:
-            from .plots import flume as flume_plots
+            return float(load_checkpoint(self.folder)["flume"]["time"])
+        except CheckpointError:
+            return None
 
-            flume_plots.figures(case, flume, summary, folder / "figures")
-        except Exception as err:  # a figure must never lose a run
-            log.warning("figures failed: %s", err)
-    log.info("%s after %d steps, %.1f s", status, flume.steps, summary["wall_seconds"])
-    if status == "failed":
-        log.error("run failed: %s", reason)
-        raise SimulationError(reason)
-    return summary
+    def summary(self, status: str, reason: str | None, wall_seconds: float) -> dict[str, Any]:
+        case, fl = self.case, self.flume
+        pa, f = fl.particles, fl.fluid
+        samples, dts, its = self.samples, self.dts, self.ppe_iterations
+        summary: dict[str, Any] = {
+            "case": case.name,
+            "kind": case.kind,
+            "status": status,
+            "reason": reason,
+            "time": fl.time,
+            "n_particles": pa.n,
+            "n_fluid": int(f.sum()),
+            "steps": fl.steps,
+            "dt_mean": float(np.mean(dts)) if dts else None,
+            "ppe_iterations_mean": float(np.mean(its)) if its else None,
+            "amg_builds": fl.solver.builds,
+            "wall_seconds": wall_seconds,
+            "resumed": self.resumed_from is not None,
+        }
+        summary["max_speed"] = float(np.hypot(pa.u[f], pa.w[f]).max())
+        summary["max_speed_history"] = [
+            list(r) for r in zip(samples["t"], samples["max_speed"], strict=True)
+        ]
+        if case.kind == "hydrostatic":
+            summary["pressure_error_rel"] = hydrostatic_error(fl, case)
+        if case.kind == "dambreak":
+            summary.update(_dambreak_summary(case, samples))
+        if self.probe is not None:
+            summary.update(self.probe.summary())
+            self.probe.write_gauges(self.folder / "gauges.csv")
+        return summary
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
 
 
 class SolitaryProbe:
@@ -314,6 +543,19 @@ class SolitaryProbe:
         if not ok.any():
             return float("nan"), float("nan")
         return self.dg.crest(self.x_grid[ok], eta[ok])
+
+    def state(self) -> dict[str, Any]:
+        """What the probe has recorded (for a checkpoint)."""
+        return {
+            "rows": self.rows,
+            "snapshots": self.snapshots,
+            "velocity": self.velocity,
+            "todo": self._todo,
+        }
+
+    def restore(self, state: dict[str, Any]) -> None:
+        self.rows, self.snapshots = state["rows"], state["snapshots"]
+        self.velocity, self._todo = state["velocity"], state["todo"]
 
     def pending_times(self) -> list[float]:
         out = list(self._todo)
@@ -475,4 +717,13 @@ def _dambreak_summary(case: Case, samples: dict[str, list]) -> dict[str, Any]:
     return out
 
 
-__all__ = ["run", "build", "wave_of", "SimulationError", "check_state", "SolitaryProbe"]
+__all__ = [
+    "run",
+    "resume",
+    "build",
+    "wave_of",
+    "RunInterrupted",
+    "SimulationError",
+    "check_state",
+    "SolitaryProbe",
+]

@@ -189,7 +189,20 @@ class PressureSolver:
     rebuild_iterations: int = 12
     _ml: object = field(default=None, repr=False)
     _ml_size: int = field(default=-1, repr=False)
+    _ml_matrix: object = field(default=None, repr=False)  # what _ml was built from
     builds: int = 0
+
+    def state(self) -> dict:
+        """What a checkpoint needs to resume the same solves: the build count and the
+        matrix the AMG hierarchy was built from (the hierarchy is rebuilt from it, with
+        the same seed, on :meth:`restore`)."""
+        return {"builds": self.builds, "matrix": self._ml_matrix}
+
+    def restore(self, state: dict) -> None:
+        """Undo :meth:`state`: rebuild the same hierarchy from the saved matrix."""
+        if state.get("matrix") is not None and self.preconditioner == "amg":
+            self._amg(state["matrix"], force=True)
+        self.builds = int(state["builds"])
 
     def _amg(self, a: sp.csr_matrix, force: bool):
         if force or self._ml is None or self._ml_size != a.shape[0]:
@@ -207,6 +220,7 @@ class PressureSolver:
             finally:
                 np.random.set_state(state)
             self._ml_size = a.shape[0]
+            self._ml_matrix = a
             self.builds += 1
             return True
         return False
