@@ -134,6 +134,17 @@ BAD_OVERRIDES = {
     "no equals": ("hydrostatic", ["time.end"], "key=value"),
     "empty key part": ("hydrostatic", ["time..end=1"], "time..end"),
     "unused section": ("hydrostatic", ["wave.epsilon=0.3"], "[wave]"),
+    "depth off the lattice": ("hydrostatic", ["tank.water_depth=0.405"], "tank.water_depth"),
+    "column off the lattice": (
+        "dambreak",
+        ["resolution.dx=0.04"],
+        "dambreak.column_width = 0.5 m is not a whole number of resolution.dx = 0.04 m",
+    ),
+    "flume depth off the lattice": (
+        "solitary",
+        ["flume.depth=0.3", "resolution.dx=0.008"],
+        "e.g. dx = 0.00789474",
+    ),
 }
 
 

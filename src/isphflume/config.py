@@ -296,6 +296,24 @@ class Case(BaseModel):
                         f"measure.{key} = {values}: every entry must lie inside the channel,"
                         f" < flume.length_factor * flume.depth = {channel:g} m"
                     )
+        # the particle lattice: these lengths are whole numbers of dx (geometry.py)
+        if self.kind in ("hydrostatic", "dambreak"):
+            lengths = {"tank.length": self.tank.length, "tank.height": self.tank.height}
+            if self.kind == "hydrostatic":
+                lengths["tank.water_depth"] = self.tank.water_depth
+            else:
+                lengths["dambreak.column_width"] = self.dambreak.column_width
+                lengths["dambreak.column_height"] = self.dambreak.column_height
+        else:
+            lengths = {"flume.depth": self.flume.depth}
+        for key, value in lengths.items():
+            n = round(value / dx)
+            if n < 1 or abs(n * dx - value) > 1e-6 * max(value, dx):
+                near = value / max(n, 1)
+                raise ValueError(
+                    f"{key} = {value} m is not a whole number of resolution.dx = {dx} m"
+                    f" (the particles sit on a lattice of side dx); e.g. dx = {near:.6g}"
+                )
         return self
 
 
