@@ -224,3 +224,25 @@ def test_gradient_correction_on_the_top_row(half):
     i = half.interior
     np.testing.assert_allclose(cx[i], A_X, rtol=1e-10)
     np.testing.assert_allclose(cz[i], A_Z, rtol=1e-10)
+
+
+def test_shepard_average_of_the_rows_below_the_surface(half):
+    # the top row averages a field over its neighbours below it: a constant exactly, a
+    # field linear in x exactly at the row's own x (the weights are symmetric in x), and
+    # a field linear in z to the weighted mean depth of those neighbours
+    nb = half.nb
+    below = ~np.isclose(half.z, half.z.max())
+    const = np.full(half.n, 7.0)
+    lin_x = A_X * half.x
+    ox, oz, ok = op.shepard_average(nb.ptr, nb.idx, nb.wij, const, lin_x, below, half.top)
+    assert ok[half.top].all() and not ok[~half.top].any()
+    assert np.allclose(ox[half.top], 7.0, rtol=1e-12)
+    assert np.allclose(oz[half.top], lin_x[half.top], rtol=1e-12)
+    _, oz, _ = op.shepard_average(nb.ptr, nb.idx, nb.wij, const, half.z, below, half.top)
+    depth = half.z[half.top] - oz[half.top]
+    assert np.all(depth > DX) and np.all(depth < 2 * DX)  # rows 1 and 2 below, row 1 weighted
+    # no source neighbour: not ok, zeros
+    ox, _, ok = op.shepard_average(
+        nb.ptr, nb.idx, nb.wij, const, const, np.zeros(half.n, bool), half.top
+    )
+    assert not ok.any() and not ox.any()

@@ -115,6 +115,13 @@ class SPH(_Section):
     position_update: Literal["trapezoid", "euler"] = Field(
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
     )
+    surface_pressure_gradient: Literal["kernel", "interpolated"] = Field(
+        "kernel",
+        description="on free-surface particles: the particle's own SPH gradient (kernel, the"
+        " paper; it sees half a support and lets still water's top row fall at ~g/2), or the"
+        " Shepard average of grad p on the fluid below it (interpolated: holds a still"
+        " tank's level; with sph.shifting=0 for that)",
+    )
 
 
 class Output(_Section):

@@ -65,6 +65,7 @@ class Physics:
     density_correction: float = 0.5
     shifting: float = 0.5
     position_update: str = "trapezoid"
+    surface_pressure_gradient: str = "kernel"
 
     @property
     def eta2(self) -> float:
@@ -88,6 +89,7 @@ class Physics:
             density_correction=s.density_correction,
             shifting=s.shifting,
             position_update=s.position_update,
+            surface_pressure_gradient=s.surface_pressure_gradient,
         )
 
 
@@ -270,6 +272,16 @@ class Flume:
                 gx = np.where(band, hx, gx)
                 gz = np.where(band, hz, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
+        if ph.surface_pressure_gradient == "interpolated":
+            # a free-surface particle sees half a kernel support, and eq. 15 there gives
+            # about half the pressure gradient that holds it up (it falls at ~g/2 in still
+            # water); it takes instead the Shepard average of the gradient on the fluid
+            # below it (falling back to its own where it has no such neighbour)
+            sx, sz, ok = op.shepard_average(
+                nb.ptr, nb.idx, nb.wij, gx, gz, self.fluid & ~surface, self.fluid & surface
+            )
+            gx = np.where(ok, sx, gx)
+            gz = np.where(ok, sz, gz)
         f = self.fluid
         pa.u[f] = us[f] - dt / rho * gx[f]
         pa.w[f] = ws[f] - dt / rho * gz[f]

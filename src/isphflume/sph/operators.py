@@ -347,3 +347,33 @@ def fluid_neighbour_count(ptr, idx, fluid):
                 c += 1
         out[i] = c
     return out
+
+
+@njit(cache=True, parallel=True)
+def shepard_average(ptr, idx, wij, ax, az, source, target):
+    """(sum_j W_ij a_j / sum_j W_ij) over neighbours j in ``source``, for i in ``target``.
+
+    Returns the averaged components and, per particle, whether it had any source
+    neighbour (where it had none the components are 0).
+    """
+    n = ptr.size - 1
+    ox = np.zeros(n)
+    oz = np.zeros(n)
+    ok = np.zeros(n, dtype=np.bool_)
+    for i in prange(n):
+        if not target[i]:
+            continue
+        s = 0.0
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if source[j]:
+                s += wij[k]
+                sx += wij[k] * ax[j]
+                sz += wij[k] * az[j]
+        if s > 0.0:
+            ox[i] = sx / s
+            oz[i] = sz / s
+            ok[i] = True
+    return ox, oz, ok
