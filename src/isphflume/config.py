@@ -120,7 +120,8 @@ class SPH(_Section):
         description="on free-surface particles: the particle's own SPH gradient (kernel, the"
         " paper; it sees half a support and lets still water's top row fall at ~g/2), or the"
         " Shepard average of grad p on the fluid below it (interpolated: holds a still"
-        " tank's level; with sph.shifting=0 for that)",
+        " tank's level, with sph.shifting=0; but a surface particle then no longer feels"
+        " its own neighbours, and the solitary case blows up)",
     )
 
 

@@ -273,10 +273,10 @@ class Flume:
                 gz = np.where(band, hz, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
         if ph.surface_pressure_gradient == "interpolated":
-            # a free-surface particle sees half a kernel support, and eq. 15 there gives
-            # about half the pressure gradient that holds it up (it falls at ~g/2 in still
-            # water); it takes instead the Shepard average of the gradient on the fluid
-            # below it (falling back to its own where it has no such neighbour)
+            # a free-surface particle sees half a kernel support: eq. 15 there gives about
+            # half the pressure gradient that holds it up (still water's top row falls at
+            # ~g/2); it takes instead the Shepard average of grad p on the fluid below it
+            # (its own where it has no such neighbour)
             sx, sz, ok = op.shepard_average(
                 nb.ptr, nb.idx, nb.wij, gx, gz, self.fluid & ~surface, self.fluid & surface
             )
