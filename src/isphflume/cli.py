@@ -184,6 +184,10 @@ def cases() -> None:
 
 _mount_theory(app)
 
+from isphflume.study_cli import register as _register_studies  # noqa: E402
+
+_register_studies(app, _fail)  # isphflume sweep, isphflume report
+
 
 def main() -> None:
     """Console-script entry point (``isphflume``)."""
