@@ -119,7 +119,7 @@ def register(app: typer.Typer, fail: Callable[..., typer.Exit]) -> None:
             typer.echo(f"figure: {path}")
         c = result.counts
         where = result.scheduler or f"a local cluster of {result.workers} workers"
-        if not result.workers:
+        if not (c["done"] or c["failed"]):
             where = "no cluster (nothing to run)"
         typer.echo(
             f"runs: {c['done']} completed, {c['failed']} failed, {c['skipped']} skipped;"

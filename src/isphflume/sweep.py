@@ -528,17 +528,19 @@ def _threads_per_host(client: Any) -> dict[str, int]:
     return out
 
 
-def _count_running(client: Any, keys: set[str]) -> int:
-    """Our tasks executing now: per worker, those it is processing, at most its threads."""
+def _count_running(client: Any, keys: set[str]) -> tuple[int, int]:
+    """(our tasks executing now, workers now): per worker, the tasks of ours it is
+    processing, at most its threads."""
     try:
         processing = client.processing()
         nthreads = client.nthreads()
     except Exception:
-        return 0
-    return sum(
+        return 0, 0
+    running = sum(
         min(sum(1 for k in ks if k in keys), int(nthreads.get(w, 1)))
         for w, ks in processing.items()
     )
+    return running, len(nthreads)
 
 
 def sweep_json(
@@ -673,6 +675,11 @@ def _execute(
             raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {err}") from None
     try:
         n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+        if n_workers == 0:
+            bar.message(
+                f"the scheduler at {scheduler} has no workers yet: the runs wait for"
+                " one (start it with: dask-worker " + str(scheduler) + " --nthreads 1)"
+            )
         per_host = _threads_per_host(client)
         futures = {}
         for spec, note in todo:
@@ -701,7 +708,9 @@ def _execute(
                 now = _time.monotonic()
                 if now >= next_poll and not ac.has_ready():
                     next_poll = now + 1.0
-                    bar.running(_count_running(client, keys))
+                    running, now_workers = _count_running(client, keys)
+                    n_workers = max(n_workers, now_workers)
+                    bar.running(running)
                 if not ac.has_ready():
                     _time.sleep(0.2)
         except KeyboardInterrupt:
