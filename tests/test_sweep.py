@@ -308,6 +308,12 @@ def test_repeating_a_sweep_runs_nothing_new(local_sweep):
     assert {p: (p / "summary.json").stat().st_mtime_ns for p in runs} == before
     assert {p: (p / "run.log").read_text() for p in runs} == logs
     assert [r["status"] for r in _table(out)] == ["completed"] * 3
+    calls = json.loads((out / "sweep.json").read_text())["invocations"]
+    assert [c["counts"] for c in calls] == [
+        {"done": 3, "failed": 0, "skipped": 0},
+        {"done": 0, "failed": 0, "skipped": 3},
+    ]
+    assert [c["workers"] for c in calls] == [2, 0]
 
 
 @pytest.fixture(scope="module")

@@ -441,14 +441,6 @@ def render_sweep(folder: str | Path) -> str:
         items = [("case", meta.get("case")), ("--set", " ".join(meta.get("sets") or []) or "-")]
         for v in meta.get("vary") or []:
             items.append(("--vary " + str(v.get("key")), ", ".join(map(str, v.get("values")))))
-        last = meta.get("last_invocation") or {}
-        if last:
-            items.append(("last invocation finished", last.get("finished")))
-            items.append(("workers", last.get("workers")))
-            items.append(("scheduler", last.get("scheduler") or "LocalCluster"))
-            items.append(("wall time (s)", _num(last.get("wall_seconds"))))
-            counts = last.get("counts") or {}
-            items.append(("runs", ", ".join(f"{k} {v}" for k, v in counts.items())))
         window = meta.get("decay_window")
         if window:
             items.append(
@@ -460,6 +452,27 @@ def render_sweep(folder: str | Path) -> str:
                 )
             )
         parts.append(_table(["", "value"], items, text_cols=2))
+        calls = meta.get("invocations") or (
+            [meta["last_invocation"]] if meta.get("last_invocation") else []
+        )
+        if calls:
+            parts.append("<h3>Invocations in this folder</h3>")
+            parts.append(
+                _table(
+                    ["finished", "cluster", "workers", "wall time (s)", "runs"],
+                    [
+                        (
+                            c.get("finished"),
+                            c.get("scheduler") or "LocalCluster",
+                            c.get("workers"),
+                            c.get("wall_seconds"),
+                            ", ".join(f"{k} {v}" for k, v in (c.get("counts") or {}).items()),
+                        )
+                        for c in calls
+                    ],
+                    text_cols=2,
+                )
+            )
         if meta.get("base_case_toml"):
             parts.append(
                 "<details><summary>Base case (TOML, before --vary)</summary>"

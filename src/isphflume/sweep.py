@@ -7,7 +7,7 @@ A sweep folder holds
 
 * ``sweep.json``: the base case (its source, the ``--set`` overrides and the resolved TOML),
   the ``--vary`` axes, one entry per run (name, varied values, overrides), the decay-fit
-  window, and what the last invocation did (workers, scheduler, wall time, counts);
+  window, and what each invocation did (workers, scheduler, wall time, counts);
 * ``runs/<name>/``: one ordinary run folder per combination (``case.toml``, ``run.log``,
   ``summary.json``, ``gauges.csv``, ``figures/``), ``<name>`` built from the varied values,
   e.g. ``epsilon=0.3_depth=0.2``;
@@ -546,7 +546,8 @@ def _count_running(client: Any, keys: set[str]) -> tuple[int, int]:
 def sweep_json(
     source: str | Path, sets: Sequence[str], varies: Sequence[Vary], specs: Sequence[RunSpec]
 ) -> dict[str, Any]:
-    """The content of ``sweep.json`` (without the ``last_invocation`` part)."""
+    """The content of ``sweep.json`` (without ``last_invocation`` and ``invocations``: what
+    each invocation in this folder did, wall time in s)."""
     return {
         "isphflume": __version__,
         "case": str(source),
@@ -590,6 +591,11 @@ def run_sweep(
     wall0 = _time.perf_counter()
     (folder / "runs").mkdir(parents=True, exist_ok=True)
     meta = sweep_json(source, sets, varies, specs)
+    try:  # keep the record of earlier invocations in this folder
+        earlier = read_json(folder / "sweep.json").get("invocations") or []
+    except (OSError, ValueError, AttributeError):
+        earlier = []
+    meta["invocations"] = list(earlier)
     write_json_atomic(folder / "sweep.json", meta)
 
     todo: list[tuple[RunSpec, str | None]] = []
@@ -626,6 +632,7 @@ def run_sweep(
         "wall_seconds": wall,
         "counts": counts,
     }
+    meta["invocations"].append(meta["last_invocation"])
     write_json_atomic(folder / "sweep.json", meta)
     return SweepResult(
         folder,
