@@ -164,15 +164,21 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, args, message):
 # ----------------------------------------------------------------------------- one run
 
 
-def test_run_one_reports_an_exception_instead_of_raising(tmp_path):
-    # dx = 0.015 m validates but the lattice cannot fill a 0.2 m depth with it
-    case = load_case("solitary", [*TINY, "resolution.dx=0.015"])
+def test_run_one_reports_an_exception_instead_of_raising(tmp_path, monkeypatch):
+    import isphflume.simulation
+
+    def crash(case, folder, progress=None, log=None):
+        raise RuntimeError("particles\nleft the domain")  # not a SimulationError
+
+    monkeypatch.setattr(isphflume.simulation, "run", crash)
+    case = load_case("solitary", TINY)
     out = run_one("bad", to_toml(case), str(tmp_path / "bad"))
     assert out["status"] == "failed"
-    assert out["reason"].startswith("ValueError: flume.depth = 0.2 m is not a whole number")
+    assert out["reason"] == "RuntimeError: particles left the domain"  # one line
     assert out["wall_seconds"] >= 0
     s = _summary(tmp_path / "bad")  # the folder says what happened
     assert s["status"] == "failed" and s["reason"] == out["reason"]
+    assert (tmp_path / "bad" / "case.toml").read_text() == to_toml(case)
     assert "Traceback" in (tmp_path / "bad" / "run.log").read_text()
     # not even a case
     out = run_one("junk", "this is [not toml", str(tmp_path / "junk"))
