@@ -124,8 +124,10 @@ def test_run_completes_without_losing_a_particle(case, summary, history):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured pressure_error_rel = 0.149 at t = 0.5 s (0.05 after one step, 0.10 at"
-    " t = 0.35 s): the tank does not stay still (see the speed and level tests)",
+    reason="measured pressure_error_rel = 0.064 at t = 0.5 s (0.149 before the mirrored"
+    " surface gradient): p = 0 is imposed at the top particles' centres, dx/2 below the"
+    " surface, so p is about rho g dx/2 low throughout, and the rows below the surface"
+    " settle a little (the PPE's truncated Laplacian there)",
 )
 def test_pressure_stays_hydrostatic(summary):
     # a still tank keeps the first-step error (0.0505, the O(dx) surface offset) up to a
@@ -135,9 +137,9 @@ def test_pressure_stays_hydrostatic(summary):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured max fluid speed 0.417 m/s over 0.5 s (0.34 m/s at the end) = 0.67"
-    " sqrt(2 g dx): surface particles next to the walls sink first, then the whole"
-    " surface (0.40 m/s at dx = 0.01 too, so it does not go away with resolution)",
+    reason="measured max fluid speed 0.070 m/s at t = 0.08 s (0.417 m/s before the mirrored"
+    " surface gradient), 0.018 m/s at the end: the top rows settle at first (-1 m/s^2 on"
+    " the top row, -2.3 m/s^2 in its corners against the walls), then the tank is still",
 )
 def test_fluid_stays_still(summary):
     # Bound: the free-fall speed over one particle spacing, sqrt(2 g dx) = 0.63 m/s. A
@@ -149,12 +151,10 @@ def test_fluid_stays_still(summary):
     assert history[:, 1].max() < bound
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: the mean still-water level falls from 0.300 m to 0.275 m by t = 0.4 s"
-    " (-1.2 dx, a 4 % volume loss at dx = 0.02; -1.2 dx at dx = 0.01 too), 0.280 m at 0.5 s",
-)
 def test_still_water_level_holds(history):
+    # measured: within 0.04 dx of 0.300 m over the 0.5 s (with eq. 15 on the surface
+    # particles, sph.surface_pressure_gradient = "kernel", it fell by 1.2 dx: the top row
+    # fell at g/2 and pressed into the row below)
     rows, _ = history
     # incompressible fluid in a closed tank: the level may wobble by a fraction of dx
     assert np.abs(rows[:, 1] - DEPTH).max() < 0.25 * DX

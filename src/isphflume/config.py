@@ -92,6 +92,12 @@ class SPH(_Section):
     free_surface_scan: bool = Field(
         True, description="keep only candidates whose outward cone holds no fluid particle"
     )
+    free_surface_direct: float = Field(
+        1.5,
+        ge=0,
+        lt=2,
+        description="div r below this is free surface whatever the scan says (0: off)",
+    )
     gradient: Literal["symmetric", "difference", "corrected", "hybrid"] = Field(
         "symmetric",
         description="pressure gradient: eq. 15 (symmetric), sum V_b p_ba grad W (difference),"
@@ -110,18 +116,23 @@ class SPH(_Section):
         " sqrt(h/g) (0: off)",
     )
     shifting: float = Field(
-        0.5, ge=0, le=10, description="Fickian shifting coefficient A (dr = -A h^2 grad C); 0: off"
+        0.5,
+        ge=0,
+        le=10,
+        description="Fickian shifting coefficient A (dr = -A h^2 grad C), applied beyond one"
+        " kernel support from the free surface; 0: off",
     )
     position_update: Literal["trapezoid", "euler"] = Field(
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
     )
-    surface_pressure_gradient: Literal["kernel", "interpolated"] = Field(
-        "kernel",
-        description="on free-surface particles: the particle's own SPH gradient (kernel, the"
-        " paper; it sees half a support and lets still water's top row fall at ~g/2), or the"
-        " Shepard average of grad p on the fluid below it (interpolated: holds a still"
-        " tank's level, with sph.shifting=0; but a surface particle then no longer feels"
-        " its own neighbours, and the solitary case blows up)",
+    surface_pressure_gradient: Literal["mirrored", "kernel", "interpolated"] = Field(
+        "mirrored",
+        description="on free-surface particles: the SPH gradient with its normal part"
+        " doubled, the missing half support mirrored with p antisymmetric about the surface"
+        " (mirrored); the plain SPH gradient (kernel, the paper: it sees half a support and"
+        " lets still water's top row fall at ~g/2); or the Shepard average of grad p on the"
+        " fluid below (interpolated: a surface particle then no longer feels its own"
+        " neighbours, and the solitary case blows up)",
     )
 
 
@@ -245,6 +256,11 @@ class Case(BaseModel):
                 )
         dx = self.resolution.dx
         support = 2.0 * self.h
+        if self.sph.free_surface_direct > self.sph.free_surface_threshold:
+            raise ValueError(
+                f"sph.free_surface_direct = {self.sph.free_surface_direct} must not exceed"
+                f" sph.free_surface_threshold = {self.sph.free_surface_threshold}"
+            )
         if self.time.dt_min >= self.time.dt_max:
             raise ValueError("time.dt_min must be smaller than time.dt_max")
         if self.kind in ("hydrostatic", "dambreak"):

@@ -4,16 +4,18 @@
 in this order:
 
 1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
-2. surface      div r + cone scan on fluid (sph.freesurface), splashes and dry walls
-                -> p = 0
+2. surface      div r + cone scan (+ div r < 1.5 directly) on fluid (sph.freesurface),
+                splashes and dry walls -> p = 0
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
 4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
                 density-invariant relaxation term when on
 5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
-6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15)
+6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15); on free-surface
+                particles the normal part of grad p doubled (the mirrored half support)
 7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}), plus the
-                Fickian shift (Lind et al. 2012) when on; the paddle moves to its
+                Fickian shift (Lind et al. 2012) beyond a support from the surface
+                when on; the paddle moves to its
                 prescribed position at t^{n+1}; a safeguard keeps fluid off the walls
 
 Wall particles are unknowns of the same PPE, with Neumann rows (see sph.ppe) instead of
@@ -65,7 +67,8 @@ class Physics:
     density_correction: float = 0.5
     shifting: float = 0.5
     position_update: str = "trapezoid"
-    surface_pressure_gradient: str = "kernel"
+    surface_pressure_gradient: str = "mirrored"
+    free_surface_direct: float = 1.5
 
     @property
     def eta2(self) -> float:
@@ -90,6 +93,7 @@ class Physics:
             shifting=s.shifting,
             position_update=s.position_update,
             surface_pressure_gradient=s.surface_pressure_gradient,
+            free_surface_direct=s.free_surface_direct,
         )
 
 
@@ -177,7 +181,7 @@ class Flume:
         )  # used by the surface scan and by shifting
         surface = free_surface(
             pa.div_r, self.fluid, ph.free_surface_threshold, nb, self.vol,
-            ph.free_surface_scan, grad_c,
+            ph.free_surface_scan, grad_c, ph.free_surface_direct,
         )  # fmt: skip
         # a splash: a fluid particle with few fluid neighbours carries no pressure
         surface |= self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, self.fluid) < 6)
@@ -272,6 +276,22 @@ class Flume:
                 gx = np.where(band, hx, gx)
                 gz = np.where(band, hz, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
+        if ph.surface_pressure_gradient == "mirrored":
+            # a free-surface particle sees half a kernel support: eq. 15 there gives about
+            # half the normal pressure gradient that holds it up (still water's top row
+            # falls at ~g/2).  The missing half, mirrored through the surface with p
+            # antisymmetric (p = 0 on it), gives as much again in the normal direction
+            # n = -grad C/|grad C| and cancels nothing tangentially: double the normal part
+            top = self.fluid & surface
+            gcx, gcz = grad_c
+            gnorm = np.hypot(gcx, gcz)
+            use = top & (gnorm > 0.0)
+            safe = np.where(use, gnorm, 1.0)
+            nx = np.where(use, -gcx / safe, 0.0)
+            nz = np.where(use, -gcz / safe, 0.0)
+            g_n = gx * nx + gz * nz
+            gx = gx + g_n * nx
+            gz = gz + g_n * nz
         if ph.surface_pressure_gradient == "interpolated":
             # a free-surface particle sees half a kernel support: eq. 15 there gives about
             # half the pressure gradient that holds it up (still water's top row falls at
@@ -297,7 +317,10 @@ class Flume:
             pa.x[f] += dt * pa.u[f]
             pa.z[f] += dt * pa.w[f]
         if ph.shifting > 0:
-            shift_band = surface | (pa.div_r < 1.7)  # tangential shifts only here
+            # no shift within a kernel support of the free surface: there grad C is the
+            # surface's, not disorder's, and would push particles into the surface layer
+            near_surface = op.fluid_neighbour_count(nb.ptr, nb.idx, surface & self.fluid) > 0
+            shift_band = surface | (pa.div_r < 1.7) | near_surface
             sx, sz = op.shifting_displacement(
                 grad_c[0], grad_c[1], self.fluid, shift_band,
                 ph.shifting * ph.h**2, 0.1 * ph.dx,

@@ -11,6 +11,12 @@
    particle within the support.  This catches the particle in the corner between the
    surface and a wall (its div r is near 1.5, since the wall fills half of what the air
    leaves empty) and keeps a disordered interior particle with a low div r interior.
+3. Direct (Marrone et al. 2010 flag their lowest values without a scan too): div r below
+   ``direct`` (1.5 by default: half-way to the 1 of a flat surface) is free surface
+   whatever the cone holds.  On a rough surface the cone of a particle just under a
+   crest holds that crest: measured, such particles (div r 1.2-1.7) were kept interior,
+   formed a pocket with no Dirichlet particle, and its pressure flipped sign and grew
+   step by step until dt collapsed.
 
 Free-surface particles get the Dirichlet condition p = 0 in the PPE.  With ``scan``
 off, the rule is the plain div r < threshold.  ``tests/test_hydrostatic.py`` proves the
@@ -62,8 +68,12 @@ def free_surface(
     vol: np.ndarray | None = None,
     scan: bool = True,
     grad_c: tuple[np.ndarray, np.ndarray] | None = None,
+    direct: float = 0.0,
 ) -> np.ndarray:
     """Boolean flags of free-surface fluid particles (see the module docstring).
+
+    ``direct``: a fluid particle with div r below it is free surface whatever the scan
+    says (0: the scan alone decides among the candidates).
 
     ``grad_c``: grad C from :func:`.operators.concentration_gradient`, if the caller has
     it already (the step computes it once for this and for shifting).
@@ -73,4 +83,5 @@ def free_surface(
         return candidate
     if grad_c is None:
         grad_c = concentration_gradient(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, candidate)
-    return _scan(nb.ptr, nb.idx, nb.xij, nb.zij, grad_c[0], grad_c[1], fluid, candidate, COS_CONE)
+    out = _scan(nb.ptr, nb.idx, nb.xij, nb.zij, grad_c[0], grad_c[1], fluid, candidate, COS_CONE)
+    return out | ((div_r < direct) & fluid)

@@ -276,28 +276,19 @@ def concentration_gradient(ptr, idx, xij, zij, fij, vol, mask):
 def shifting_displacement(gcx, gcz, fluid, surface_band, coeff, cap):
     """Fickian particle shift dr_i = -D grad C_i (grad C from :func:`concentration_gradient`).
 
-    Lind et al. (2012): D = coeff (m^2, the case's A h^2); on particles of the
-    free-surface band only the part tangential to the surface is kept (the normal is
-    -grad C / |grad C|), so the surface is not pulled apart; |dr| is capped at ``cap``.
+    Lind et al. (2012): D = coeff (m^2, the case's A h^2); |dr| is capped at ``cap``.
+    Particles of ``surface_band`` are not shifted.  (Lind et al. keep the part of the
+    shift tangential to the surface there; with the normal taken as -grad C/|grad C|, as
+    here, that part is zero, so this says plainly what such a projection did.)
     """
     n = gcx.size
     sx = np.zeros(n)
     sz = np.zeros(n)
     for i in prange(n):
-        if not fluid[i]:
+        if not fluid[i] or surface_band[i]:
             continue
-        cx = gcx[i]
-        cz = gcz[i]
-        dx = -coeff * cx
-        dz = -coeff * cz
-        if surface_band[i]:
-            g = np.sqrt(cx * cx + cz * cz)
-            if g > 0.0:
-                nx = -cx / g
-                nz = -cz / g
-                dn = dx * nx + dz * nz
-                dx -= dn * nx
-                dz -= dn * nz
+        dx = -coeff * gcx[i]
+        dz = -coeff * gcz[i]
         m = np.sqrt(dx * dx + dz * dz)
         if m > cap:
             dx *= cap / m
