@@ -5,6 +5,7 @@ import pytest
 
 from isphflume.diagnostics import (
     crest,
+    crest_fit,
     decay_coefficient,
     fit_celerity,
     gauge_elevation,
@@ -192,3 +193,20 @@ def test_decay_coefficient_ignores_trailing_waves_and_nan():
     assert np.isnan(decay_coefficient(x_grid, np.zeros_like(x_grid), 3.0, 0.1, H0)).all()
     with pytest.raises(ValueError):
         decay_coefficient(x_grid, eta, 3.0, wave.height, H0, method="bogus")
+
+
+@pytest.mark.parametrize("eps", [0.1, 0.3, 0.6])
+def test_crest_fit_reads_a_noisy_surface(eps):
+    wave = SolitaryWave(0.2, eps, 3)
+    x = np.arange(0.01, 10.0, 0.02)
+    eta = wave.eta(x, 0.0, x0=4.0)
+    width = 0.2 / wave.alpha
+    xc, height = crest_fit(x, eta, width)
+    assert xc == pytest.approx(4.0, abs=1e-3)
+    # measured -0.11 %, -0.42 %, -1.14 %: Grimshaw's crest is narrower than sech^2
+    assert abs(height - wave.height) < 0.015 * wave.height
+    noisy = eta + np.random.default_rng(1).normal(0.0, 0.02 * 0.2, x.size)
+    _, h_fit = crest_fit(x, noisy, width)
+    _, h_raw = crest(x, noisy)
+    assert abs(h_fit - wave.height) < 0.02 * wave.height
+    assert h_raw > 1.05 * wave.height  # what the fit is for: the highest bin reads high

@@ -536,13 +536,16 @@ class SolitaryProbe:
         )
 
     def _crest(self, eta: np.ndarray) -> tuple[float, float]:
+        """Crest position and height (m): a sech^2 fitted over the wave's half-width
+        (diagnostics.crest_fit; the highest bin of a noisy particle surface reads high)."""
         # the wave, not the water piled against the paddle: look beyond 2 depths from it
         pa = self.flume.particles
         paddle = float(pa.x[pa.moving & (pa.kind == 1)].max())
         ok = self.x_grid > paddle + 2.0 * self.depth
         if not ok.any():
             return float("nan"), float("nan")
-        return self.dg.crest(self.x_grid[ok], eta[ok])
+        width = self.depth / max(self.wave.alpha, 1e-6)
+        return self.dg.crest_fit(self.x_grid[ok], eta[ok], width)
 
     def state(self) -> dict[str, Any]:
         """What the probe has recorded (for a checkpoint)."""

@@ -2,6 +2,7 @@
 
 from isphflume.diagnostics.solitary import (
     crest,
+    crest_fit,
     decay_coefficient,
     fit_celerity,
     gauge_elevation,
@@ -13,6 +14,7 @@ from isphflume.diagnostics.solitary import (
 
 __all__ = [
     "crest",
+    "crest_fit",
     "decay_coefficient",
     "fit_celerity",
     "gauge_elevation",

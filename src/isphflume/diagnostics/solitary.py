@@ -19,6 +19,7 @@ from isphflume.theory.solitary import SolitaryWave
 __all__ = [
     "crest",
     "decay_coefficient",
+    "crest_fit",
     "fit_celerity",
     "gauge_elevation",
     "profile_rms_error",
@@ -137,6 +138,52 @@ def crest(x_grid: ArrayLike, eta: ArrayLike) -> tuple[float, float]:
     if not (d1 <= off <= d3):
         return float(xm), float(emax)
     return float(x2 + off), float(y2 - b * b / (4.0 * a))
+
+
+def crest_fit(
+    x_grid: ArrayLike, eta: ArrayLike, width: float, x_guess: float | None = None
+) -> tuple[float, float]:
+    """Crest position (m) and height (m) of A sech^2((x - x0)/L) fitted to eta.
+
+    The particle surface is noisy, and the highest bin (:func:`crest`) is biased upward
+    by the noise; a least-squares fit of a solitary-wave shape over the crest region
+    averages it out.  Fitted: A, x0 and L, on the finite bins within ``width`` (m; the
+    wave's half-width h/alpha is the natural choice) of ``x_guess`` (default: the highest
+    bin).  On the exact Grimshaw third-order profile (sampled every 0.02 m, h = 0.2 m) it
+    reads H low by 0.11, 0.26, 0.42, 0.67, 0.92, 1.14 % at eps = 0.1 ... 0.6 (that
+    profile is narrower at its crest than sech^2); with noise of 0.02 h added, within
+    1 %, where the highest bin reads 7-47 % high (tests/test_diagnostics.py).  Falls back to :func:`crest` where the
+    fit has fewer than 6 bins or fails.
+    """
+    from scipy.optimize import curve_fit
+
+    xg = _flat(x_grid)
+    e = _flat(eta)
+    raw = crest(xg, e)
+    if not np.isfinite(raw[0]) or not width > 0:
+        return raw
+    x0 = raw[0] if x_guess is None else float(x_guess)
+    m = np.isfinite(e) & (np.abs(xg - x0) < width)
+    if m.sum() < 6:
+        return raw
+
+    def shape(x, a, xc, el):
+        return a / np.cosh((x - xc) / el) ** 2
+
+    import warnings
+
+    from scipy.optimize import OptimizeWarning
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OptimizeWarning)  # flat water before a wave
+            p0 = (raw[1], x0, 0.7 * width)
+            (a, xc, _), _ = curve_fit(shape, xg[m], e[m], p0=p0, maxfev=2000)
+    except (RuntimeError, ValueError):
+        return raw
+    if not (np.isfinite(a) and np.isfinite(xc)) or abs(xc - x0) > width or a <= 0:
+        return raw
+    return float(xc), float(a)
 
 
 def fit_celerity(t: ArrayLike, x_crest: ArrayLike, t_min: float = 0.0) -> float:
