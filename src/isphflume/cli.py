@@ -117,8 +117,7 @@ def run(
     ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:
-    """Run a case and write its run folder (case.toml, run.log, snapshots, checkpoint,
-    summary.json); or continue a stopped one with --resume FOLDER."""
+    """Run a case into its run folder, or continue a stopped run with --resume FOLDER."""
     if resume is not None:
         if case is not None or sets or out is not None or force or check:
             raise _fail("--resume FOLDER takes no CASE, --set, --out, --force or --check")
