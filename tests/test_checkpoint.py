@@ -304,6 +304,7 @@ def test_sigint_writes_a_checkpoint_and_says_how_to_resume(tmp_path):
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert f"Resume with: isphflume run --resume {folder}" in err
+    assert "interrupted by SIGINT" in err
     assert "Traceback" not in err
     state = ckpt.load_checkpoint(folder)
     summary = _summary(folder)
@@ -358,3 +359,34 @@ def test_malformed_case_files_give_one_clean_line(tmp_path_factory, text):
         assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
     else:
         assert load_case(path).kind == "dambreak"  # --check printed a valid case
+
+
+def test_resume_refuses_a_checkpoint_of_another_build(tmp_path, solitary_reference, monkeypatch):
+    reference, _ = solitary_reference
+    folder = tmp_path / "run"
+    folder.mkdir()
+    for name in (ckpt.CHECKPOINT_NAME, "case.toml"):
+        (folder / name).write_bytes((reference / name).read_bytes())
+    import isphflume.simulation as simulation
+
+    monkeypatch.setattr(simulation, "_CODE_ID", "0123456789ab")
+    with pytest.raises(ckpt.CheckpointError, match="another build of isphflume"):
+        resume(folder)
+
+
+def test_resume_of_a_failed_run_is_refused_in_one_line(tmp_path):
+    case = load_case(
+        "dambreak",
+        [
+            "resolution.dx=0.05",
+            "time.dt_min=0.009",
+            "output.vtk=false",
+            "output.figures=false",
+        ],
+    )
+    with pytest.raises(SimulationError):
+        run(case, tmp_path)
+    result = CliRunner().invoke(app, ["run", "--resume", str(tmp_path)])
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "would repeat the same steps" in lines[0]

@@ -124,6 +124,8 @@ def run(
         return _resume(resume, quiet)
     if case is None:
         raise _fail("give a CASE (a built-in name or a .toml file), or --resume FOLDER")
+    if check and (out is not None or force):
+        raise _fail("--check writes nothing: it takes no --out or --force")
     # Everything that can be wrong with the input is checked before the folder is touched.
     try:
         resolved = load_case(case, sets or [])
@@ -158,8 +160,9 @@ def run(
 
 
 def _resume(folder: Path, quiet: bool) -> None:
-    from isphflume.output.checkpoint import CheckpointError, load_checkpoint
+    from isphflume.output.checkpoint import CheckpointError
     from isphflume.output.files import read_json
+    from isphflume.simulation import resumable
     from isphflume.simulation import resume as resume_simulation
 
     if not folder.is_dir():
@@ -168,18 +171,24 @@ def _resume(folder: Path, quiet: bool) -> None:
         previous = read_json(folder / "summary.json")
     except (OSError, ValueError):
         previous = {}
-    if isinstance(previous, dict) and previous.get("status") == "completed":
+    status = previous.get("status") if isinstance(previous, dict) else None
+    if status == "completed":
         typer.echo(f"run in '{folder}' already completed; nothing to resume")
         return
+    if status == "failed":
+        raise _fail(
+            f"the run in '{folder}' failed ({previous.get('reason')}); resuming from its last"
+            f" checkpoint (t = {previous.get('last_checkpoint_time')} s) would repeat the"
+            " same steps: change the case and run it again"
+        )
     try:
-        resolved = load_case(str(folder / "case.toml"))
-        load_checkpoint(folder)
+        checked = resumable(folder)
     except (CaseError, CheckpointError, OSError) as err:
         raise _fail(f"cannot resume '{folder}': {err}") from None
     logger = setup_log(folder)
     logger.info("isphflume %s: resuming the run in %s", __version__, folder)
-    _execute(lambda progress: resume_simulation(folder, progress, logger),
-             folder, resolved.time.end, quiet, logger)  # fmt: skip
+    _execute(lambda progress: resume_simulation(folder, progress, logger, checked),
+             folder, checked[0].time.end, quiet, logger)  # fmt: skip
 
 
 def _execute(job, folder: Path, end: float, quiet: bool, logger) -> None:
@@ -194,7 +203,7 @@ def _execute(job, folder: Path, end: float, quiet: bool, logger) -> None:
                 f" Resume with: isphflume run --resume {folder}",
                 err=True,
             )
-            raise typer.Exit(130) from None
+            raise typer.Exit(143 if err.signal == "SIGTERM" else 130) from None
         logger.warning("interrupted by the user")
         typer.echo(
             f"interrupted: the run stopped early; its folder is {folder}"

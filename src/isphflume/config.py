@@ -96,7 +96,8 @@ class SPH(_Section):
         1.5,
         ge=0,
         lt=2,
-        description="div r below this is free surface whatever the scan says (0: off)",
+        description="div r below this is free surface whatever the scan says (0: off; at"
+        " most free_surface_threshold, which caps it)",
     )
     gradient: Literal["symmetric", "difference", "corrected", "hybrid"] = Field(
         "symmetric",
@@ -256,11 +257,6 @@ class Case(BaseModel):
                 )
         dx = self.resolution.dx
         support = 2.0 * self.h
-        if self.sph.free_surface_direct > self.sph.free_surface_threshold:
-            raise ValueError(
-                f"sph.free_surface_direct = {self.sph.free_surface_direct} must not exceed"
-                f" sph.free_surface_threshold = {self.sph.free_surface_threshold}"
-            )
         if self.time.dt_min >= self.time.dt_max:
             raise ValueError("time.dt_min must be smaller than time.dt_max")
         if self.kind in ("hydrostatic", "dambreak"):
@@ -330,13 +326,29 @@ class Case(BaseModel):
                 lengths["dambreak.column_height"] = self.dambreak.column_height
         else:
             lengths = {"flume.depth": self.flume.depth}
+
+        def whole(value: float, step: float) -> bool:
+            n = round(value / step)
+            return n >= 1 and abs(n * step - value) <= 1e-6 * max(value, step)
+
         for key, value in lengths.items():
-            n = round(value / dx)
-            if n < 1 or abs(n * dx - value) > 1e-6 * max(value, dx):
-                near = value / max(n, 1)
+            if not whole(value, dx):
+                # suggest the dx nearest the given one that divides every length
+                first = min(lengths.values())
+                n0 = max(round(first / dx), 1)
+                near = next(
+                    (
+                        first / n
+                        for k in range(200)
+                        for n in (n0 + k, n0 - k)
+                        if n >= 1 and all(whole(v, first / n) for v in lengths.values())
+                    ),
+                    None,
+                )
+                hint = f"; e.g. dx = {near:.6g}" if near else ""
                 raise ValueError(
                     f"{key} = {value} m is not a whole number of resolution.dx = {dx} m"
-                    f" (the particles sit on a lattice of side dx); e.g. dx = {near:.6g}"
+                    f" (the particles sit on a lattice of side dx{hint})"
                 )
         return self
 

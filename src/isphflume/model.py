@@ -93,7 +93,7 @@ class Physics:
             shifting=s.shifting,
             position_update=s.position_update,
             surface_pressure_gradient=s.surface_pressure_gradient,
-            free_surface_direct=s.free_surface_direct,
+            free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
         )
 
 
@@ -276,16 +276,22 @@ class Flume:
                 gx = np.where(band, hx, gx)
                 gz = np.where(band, hz, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
-        if ph.surface_pressure_gradient == "mirrored":
+        if ph.surface_pressure_gradient == "mirrored" and ph.gradient in (
+            "symmetric",
+            "difference",
+        ):
             # a free-surface particle sees half a kernel support: eq. 15 there gives about
             # half the normal pressure gradient that holds it up (still water's top row
             # falls at ~g/2).  The missing half, mirrored through the surface with p
             # antisymmetric (p = 0 on it), gives as much again in the normal direction
-            # n = -grad C/|grad C| and cancels nothing tangentially: double the normal part
+            # n = -grad C/|grad C|: double the normal part.  (The image's tangential part
+            # would cancel the particle's own; we keep that, as it carries the particle's
+            # response to its neighbours.)  The renormalised gradients ("corrected",
+            # "hybrid") make up for the half support already, so they are left alone.
             top = self.fluid & surface
             gcx, gcz = grad_c
             gnorm = np.hypot(gcx, gcz)
-            use = top & (gnorm > 0.0)
+            use = top & (gnorm > 0.1 / ph.h)  # a clear normal (a flat surface: ~1/h)
             safe = np.where(use, gnorm, 1.0)
             nx = np.where(use, -gcx / safe, 0.0)
             nz = np.where(use, -gcz / safe, 0.0)

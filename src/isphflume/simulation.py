@@ -159,9 +159,9 @@ class RunInterrupted(KeyboardInterrupt):
     """The run was stopped by SIGINT/SIGTERM after writing a checkpoint; resume it with
     ``isphflume run --resume FOLDER`` (or :func:`resume`)."""
 
-    def __init__(self, folder: Path, time: float, steps: int) -> None:
-        super().__init__(f"interrupted at t = {time:.5g} s (step {steps})")
-        self.folder, self.time, self.steps = folder, time, steps
+    def __init__(self, folder: Path, time: float, steps: int, signal: str = "SIGINT") -> None:
+        super().__init__(f"interrupted by {signal} at t = {time:.5g} s (step {steps})")
+        self.folder, self.time, self.steps, self.signal = folder, time, steps, signal
 
 
 class _StopSignals:
@@ -192,7 +192,7 @@ class _StopSignals:
         import signal
 
         for sig, handler in self._old.items():
-            signal.signal(sig, handler)
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
 
 
 def run(
@@ -219,15 +219,33 @@ def resume(
     folder: str | Path,
     progress: Callable[[dict[str, Any]], None] | None = None,
     log: logging.Logger | None = None,
+    checked: tuple[Case, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """Continue the run in ``folder`` from its checkpoint to the end; return the summary.
 
     The case is the folder's ``case.toml``.  The resumed run ends with the same
     particles and summary numbers (``wall_seconds`` aside) as one never stopped: bit for
     bit on the same machine with the same number of numba threads.
-    Raises :class:`~isphflume.output.checkpoint.CheckpointError` without a usable one.
+    Raises :class:`~isphflume.output.checkpoint.CheckpointError` without a usable one
+    (see :func:`resumable`; ``checked`` is what it returned, if the caller has it).
     """
-    from .config import load_case
+    folder = Path(folder)
+    case, state = checked if checked is not None else resumable(folder)
+    r = _Run(case, folder, log)
+    r.restore(state)
+    return r.go(progress)
+
+
+def resumable(folder: str | Path) -> tuple[Case, dict[str, Any]]:
+    """The case and checkpoint a resume of ``folder`` would continue from.
+
+    :class:`~isphflume.output.checkpoint.CheckpointError`, saying why, when there is no
+    readable checkpoint, when it was written for another case than ``case.toml`` (or for
+    the same file read with other defaults) or by another build of isphflume (whose
+    steps would differ), or when it holds another number of particles than the case
+    builds.
+    """
+    from .config import load_case, to_toml
     from .output.checkpoint import CheckpointError, load_checkpoint
 
     folder = Path(folder)
@@ -235,14 +253,44 @@ def resume(
     if not case_file.is_file():
         raise CheckpointError(f"'{folder}' is not a run folder (no case.toml)")
     state = load_checkpoint(folder)
-    if state.get("case_toml") != case_file.read_text(encoding="utf-8"):
+    text = case_file.read_text(encoding="utf-8")
+    case = load_case(str(case_file))
+    saved = state.get("case_toml")
+    if saved != text or saved != to_toml(case):
         raise CheckpointError(
             f"the checkpoint in '{folder}' was written for another case than its case.toml"
+            " (or with other defaults)"
         )
-    case = load_case(str(case_file))
-    r = _Run(case, folder, log)
-    r.restore(state)
-    return r.go(progress)
+    if state.get("code") != code_id():
+        raise CheckpointError(
+            f"the checkpoint in '{folder}' was written by another build of isphflume"
+            f" (code {state.get('code')}, this one {code_id()}): its steps would differ;"
+            " resume with that build or run the case again"
+        )
+    n = state["flume"]["particles"]["x"].size
+    built = build(case).particles.n
+    if n != built:
+        raise CheckpointError(f"the checkpoint holds {n} particles; the case builds {built}")
+    return case, state
+
+
+def code_id() -> str:
+    """A fingerprint of this build: sha256 of the package's Python sources (12 hex digits).
+    A checkpoint is resumed only by the build that wrote it."""
+    import hashlib
+
+    global _CODE_ID
+    if _CODE_ID is None:
+        digest = hashlib.sha256()
+        root = Path(__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(path.read_bytes())
+        _CODE_ID = digest.hexdigest()[:12]
+    return _CODE_ID
+
+
+_CODE_ID: str | None = None
 
 
 class _Run:
@@ -278,6 +326,7 @@ class _Run:
         fl, pa = self.flume, self.flume.particles
         return {
             "version": _version(),
+            "code": code_id(),
             "case_toml": to_toml(self.case),
             "flume": {
                 "particles": {f.name: getattr(pa, f.name) for f in fields(pa)},
@@ -385,7 +434,7 @@ class _Run:
                         self.checkpoint(wall())
                         last_checkpoint = _time.perf_counter()
                     if stop.requested:
-                        raise RunInterrupted(self.folder, fl.time, fl.steps)
+                        raise RunInterrupted(self.folder, fl.time, fl.steps, stop.requested)
                     if done:
                         break
                     dt = fl.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max)
@@ -723,6 +772,8 @@ def _dambreak_summary(case: Case, samples: dict[str, list]) -> dict[str, Any]:
 __all__ = [
     "run",
     "resume",
+    "resumable",
+    "code_id",
     "build",
     "wave_of",
     "RunInterrupted",

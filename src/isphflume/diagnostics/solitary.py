@@ -152,8 +152,10 @@ def crest_fit(
     bin).  On the exact Grimshaw third-order profile (sampled every 0.02 m, h = 0.2 m) it
     reads H low by 0.11, 0.26, 0.42, 0.67, 0.92, 1.14 % at eps = 0.1 ... 0.6 (that
     profile is narrower at its crest than sech^2); with noise of 0.02 h added, within
-    1 %, where the highest bin reads 7-47 % high (tests/test_diagnostics.py).  Falls back to :func:`crest` where the
-    fit has fewer than 6 bins or fails.
+    1 %, where the highest bin reads 7-47 % high (tests/test_diagnostics.py).  The fit is
+    bounded: 0 <= A <= 2 max(eta), |x0 - x_guess| <= width, 0.2 width <= L <= 5 width.
+    Falls back to :func:`crest` where the window has fewer than 6 finite bins, no positive
+    elevation, or the fit fails or lands on a bound.
     """
     from scipy.optimize import curve_fit
 
@@ -177,12 +179,19 @@ def crest_fit(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", OptimizeWarning)  # flat water before a wave
-            p0 = (raw[1], x0, 0.7 * width)
-            (a, xc, _), _ = curve_fit(shape, xg[m], e[m], p0=p0, maxfev=2000)
+            top = float(np.max(e[m]))
+            if not top > 0.0:
+                return raw
+            p0 = (min(max(raw[1], 0.1 * top), 2.0 * top), x0, 0.7 * width)
+            bounds = ([0.0, x0 - width, 0.2 * width], [2.0 * top, x0 + width, 5.0 * width])
+            (a, xc, el), _ = curve_fit(shape, xg[m], e[m], p0=p0, bounds=bounds, maxfev=2000)
     except (RuntimeError, ValueError):
         return raw
-    if not (np.isfinite(a) and np.isfinite(xc)) or abs(xc - x0) > width or a <= 0:
-        return raw
+    lo, hi = np.asarray(bounds[0]), np.asarray(bounds[1])
+    fitted = np.array([a, xc, el])
+    span = hi - lo
+    if not np.isfinite(fitted).all() or (np.minimum(fitted - lo, hi - fitted) < 1e-6 * span).any():
+        return raw  # on a bound: not a wave shape this window can resolve
     return float(xc), float(a)
 
 

@@ -2,8 +2,10 @@
 
 A checkpoint is one pickle, ``checkpoint.pkl`` in the run folder, holding a dict with
 
-- ``format`` (this module's :data:`FORMAT`), ``version`` (isphflume's), ``case_toml``
-  (the resolved case it belongs to: a resume refuses another case);
+- ``format`` (this module's :data:`FORMAT`), ``version`` (isphflume's), ``code`` (a
+  fingerprint of the build that wrote it: a resume by another build is refused, since
+  its steps would differ), ``case_toml`` (the resolved case it belongs to: a resume
+  refuses another case);
 - ``flume``: every particle array, time (s), step count, the last step's largest
   acceleration (m/s^2, it sets the next dt through eq. 20), the pressure solver's state
   (the matrix its AMG hierarchy was built from, so the resumed run rebuilds the same
@@ -46,6 +48,7 @@ def save_checkpoint(folder: str | Path, state: dict[str, Any]) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
+            os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
             pickle.dump({"format": FORMAT, **state}, f, protocol=pickle.HIGHEST_PROTOCOL)
             f.flush()
             os.fsync(f.fileno())
