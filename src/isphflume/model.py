@@ -291,7 +291,7 @@ class Flume:
             top = self.fluid & surface
             gcx, gcz = grad_c
             gnorm = np.hypot(gcx, gcz)
-            use = top & (gnorm > 0.1 / ph.h)  # a clear normal (a flat surface: ~1/h)
+            use = top & (gnorm > 0.0)
             safe = np.where(use, gnorm, 1.0)
             nx = np.where(use, -gcx / safe, 0.0)
             nz = np.where(use, -gcz / safe, 0.0)
