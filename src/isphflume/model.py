@@ -132,6 +132,14 @@ class Flume:
             pa.kind != FLUID if self.physics.wall_slip == "free-slip" else np.zeros(pa.n, bool)
         )
         self._x0_moving = pa.x[pa.moving].copy()
+        # the box the walls enclose (wall particles sit dx/2 outside it), m
+        w = pa.kind == WALL
+        half = 0.5 * self.physics.dx
+        self.box = (
+            (float(pa.x[w].min()) + half, float(pa.x[w].max()) - half, float(pa.z[w].min()) + half)
+            if w.any()
+            else (-np.inf, np.inf, -np.inf)
+        )
         # wall normals (into the fluid): from each wall particle's dummies towards it
         d = np.flatnonzero(pa.kind == DUMMY)
         nx = np.zeros(pa.n)
@@ -141,6 +149,27 @@ class Flume:
         norm = np.hypot(nx, nz)
         norm[norm == 0] = 1.0
         self.normal_x, self.normal_z = nx / norm, nz / norm
+
+    def _keep_in_box(self, dt: float) -> int:
+        """Put fluid particles nearer than dx/4 to the box's left (the paddle's face, when
+        there is a paddle), right or bottom side back at dx/4, without velocity into it."""
+        pa, f = self.particles, self.fluid
+        x_lo, x_hi, z_lo = self.box
+        v_lo = 0.0
+        if self.paddle is not None:
+            x_lo += self.paddle.position_at(self.time + dt)
+            v_lo = self.paddle.velocity_at(self.time + dt)
+        gap = 0.25 * self.physics.dx
+        left = f & (pa.x < x_lo + gap)
+        right = f & (pa.x > x_hi - gap)
+        bed = f & (pa.z < z_lo + gap)
+        pa.x[left] = x_lo + gap
+        pa.u[left] = np.maximum(pa.u[left], v_lo)
+        pa.x[right] = x_hi - gap
+        pa.u[right] = np.minimum(pa.u[right], 0.0)
+        pa.z[bed] = z_lo + gap
+        pa.w[bed] = np.maximum(pa.w[bed], 0.0)
+        return int(left.sum() + right.sum() + bed.sum())
 
     # ------------------------------------------------------------------ time step
     def stable_dt(self, cfl: float, viscous: float, force: float, dt_max: float) -> float:
@@ -349,6 +378,10 @@ class Flume:
             nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z, pa.kind,
             WALL, self.fluid, 0.5 * ph.dx,
         )  # fmt: skip
+        # last resort: no fluid particle within dx/4 of the box's sides and bed (measured:
+        # at eps = 0.4 a corner particle slipped under the paddle, between its lowest
+        # particle and the bed, at t = 1.41 s); the count joins wall_corrections
+        self.wall_corrections += self._keep_in_box(dt)
         # force per unit mass on the fluid (eq. 20): pressure, viscous and gravity
         acc = np.hypot(ax[f] - gx[f] / rho, az[f] - ph.gravity - gz[f] / rho)
         self.accel_max = float(acc.max()) if acc.size else 0.0
