@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 from isphflume.cli import app
 from isphflume.config import load_case
 from isphflume.output.vtk import read_pvd, read_vtu
-from isphflume.simulation import SimulationError, run
+from isphflume.simulation import SimulationError, build, run
 
 HYDRO = [
     "resolution.dx=0.02",
@@ -166,3 +166,16 @@ def test_cli_failed_run_is_one_error_line(tmp_path):
     assert _summary(out)["status"] == "failed"
     # the traceback goes to run.log instead
     assert "Traceback" in (out / "run.log").read_text()
+
+
+def test_a_particle_pushed_through_the_bed_is_put_back_and_counted():
+    case = load_case("hydrostatic", [*HYDRO, "output.vtk=false", "output.figures=false"])
+    flume = build(case)
+    pa = flume.particles
+    i = int(np.flatnonzero(flume.fluid)[0])  # the corner particle at (dx/2, dx/2)
+    pa.z[i], pa.w[i] = -0.3 * 0.02, -1.0  # below the bed line z = 0, moving down
+    flume.step(1e-4)
+    assert pa.z[i] >= 0.25 * 0.02 - 1e-12
+    assert pa.w[i] >= 0.0
+    assert flume.wall_corrections >= 1
+    assert flume.wall_corrections_total == flume.wall_corrections

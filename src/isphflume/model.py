@@ -120,6 +120,8 @@ class Flume:
     time: float = 0.0
     steps: int = 0
     accel_max: float = 0.0  # largest fluid acceleration of the last step, m/s^2
+    wall_corrections: int = 0  # particles the wall safeguards put back in the last step
+    wall_corrections_total: int = 0  # ... and over the run
 
     def __post_init__(self) -> None:
         pa = self.particles
@@ -382,6 +384,7 @@ class Flume:
         # at eps = 0.4 a corner particle slipped under the paddle, between its lowest
         # particle and the bed, at t = 1.41 s); the count joins wall_corrections
         self.wall_corrections += self._keep_in_box(dt)
+        self.wall_corrections_total += self.wall_corrections
         # force per unit mass on the fluid (eq. 20): pressure, viscous and gravity
         acc = np.hypot(ax[f] - gx[f] / rho, az[f] - ph.gravity - gz[f] / rho)
         self.accel_max = float(acc.max()) if acc.size else 0.0

@@ -333,7 +333,8 @@ class _Run:
                 "time": fl.time,
                 "steps": fl.steps,
                 "accel_max": fl.accel_max,
-                "wall_corrections": getattr(fl, "wall_corrections", 0),
+                "wall_corrections": fl.wall_corrections,
+                "wall_corrections_total": fl.wall_corrections_total,
                 "solver": fl.solver.state(),
             },
             "run": {
@@ -364,6 +365,7 @@ class _Run:
         f = state["flume"]
         fl.time, fl.steps, fl.accel_max = f["time"], f["steps"], f["accel_max"]
         fl.wall_corrections = f["wall_corrections"]
+        fl.wall_corrections_total = f["wall_corrections_total"]
         fl.solver.restore(f["solver"])
         r = state["run"]
         self.next_snapshot, self.next_sample = r["next_snapshot"], r["next_sample"]
@@ -527,6 +529,7 @@ class _Run:
             "dt_mean": float(np.mean(dts)) if dts else None,
             "ppe_iterations_mean": float(np.mean(its)) if its else None,
             "amg_builds": fl.solver.builds,
+            "wall_corrections": fl.wall_corrections_total,  # safeguard moves, all steps
             "wall_seconds": wall_seconds,
             "resumed": self.resumed_from is not None,
         }
