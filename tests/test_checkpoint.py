@@ -18,7 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -54,12 +53,7 @@ TANK = [
 RUN_ONLY = ("wall_seconds", "resumed")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_numba_thread():
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def _summary(folder: Path) -> dict:

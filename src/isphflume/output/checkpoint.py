@@ -26,9 +26,7 @@ Checkpoints are pickles: load only the ones your own runs wrote.
 
 from __future__ import annotations
 
-import os
 import pickle
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -44,22 +42,14 @@ class CheckpointError(RuntimeError):
 
 def save_checkpoint(folder: str | Path, state: dict[str, Any]) -> Path:
     """Write ``state`` as ``folder/checkpoint.pkl`` atomically; return the path."""
-    path = Path(folder) / CHECKPOINT_NAME
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
-            pickle.dump({"format": FORMAT, **state}, f, protocol=pickle.HIGHEST_PROTOCOL)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    from .files import write_atomic
+
+    data = {"format": FORMAT, **state}
+    return write_atomic(
+        Path(folder) / CHECKPOINT_NAME,
+        lambda f: pickle.dump(data, f, protocol=pickle.HIGHEST_PROTOCOL),
+        binary=True,
+    )
 
 
 def load_checkpoint(folder: str | Path) -> dict[str, Any]:

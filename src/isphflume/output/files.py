@@ -12,22 +12,27 @@ import json
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 
-__all__ = ["read_json", "to_jsonable", "write_json_atomic", "write_text_atomic"]
+__all__ = ["read_json", "to_jsonable", "write_atomic", "write_json_atomic", "write_text_atomic"]
 
 
-def write_text_atomic(path: str | Path, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically; return the path."""
+def write_atomic(path: str | Path, write: Callable[[IO], None], binary: bool = False) -> Path:
+    """Call ``write(f)`` on a temporary file beside ``path``, fsync it, then rename it over
+    ``path`` (a 0644 file); return the path.  Killed at any moment, it leaves the old file
+    or the new one, and no temporary file if it can help it."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+        mode = "wb" if binary else "w"
+        kwargs = {} if binary else {"encoding": "utf-8", "newline": "\n"}
+        with os.fdopen(fd, mode, **kwargs) as f:
             os.chmod(tmp, 0o644)  # mkstemp makes 0600 files
-            f.write(text)
+            write(f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -39,6 +44,11 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
             pass
         raise
     return path
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; return the path."""
+    return write_atomic(path, lambda f: f.write(text))
 
 
 def to_jsonable(value: Any) -> Any:
