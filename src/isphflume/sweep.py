@@ -778,21 +778,15 @@ def exact_values(epsilon: float) -> tuple[float, float]:
     return float(f), float(b)
 
 
-def _theory(case: Case) -> dict[str, float]:
-    from isphflume.theory.solitary import SolitaryWave
-    from isphflume.theory.wavemaker import paddle_motion
+def _theory(case: Case, epsilon: float | None = None) -> dict[str, float]:
+    """Grimshaw's wave and Goring's paddle for ``case`` (at ``epsilon`` if given):
+    :func:`isphflume.theory.cli.summarise` with the case's depth, order and gravity."""
+    from isphflume.theory.cli import summarise
 
-    wave = SolitaryWave(case.flume.depth, case.wave.epsilon, case.wave.order, case.fluid.gravity)
-    motion = paddle_motion(wave, case.wave.start_fraction)
-    return {
-        "stroke": motion.stroke,
-        "paddle_velocity_max": motion.velocity_max,
-        "celerity": wave.celerity,
-        "froude": wave.froude,
-        "decay_2alpha": wave.decay_coefficient,
-        "decay_stokes": wave.decay_coefficient_stokes,
-        "height": wave.height,
-    }
+    eps = case.wave.epsilon if epsilon is None else epsilon
+    return summarise(
+        case.flume.depth, eps, case.wave.order, case.wave.start_fraction, case.fluid.gravity
+    )
 
 
 def _floats(values: Sequence[Any]) -> np.ndarray:
@@ -916,15 +910,15 @@ def sweep_rows(
                     "theory_froude": th["froude"],
                     "exact_froude": ex_f,
                     "flume_froude": fl.get("froude", nan),
-                    "theory_decay_2alpha": th["decay_2alpha"],
+                    "theory_decay_2alpha": th["decay_coefficient"],
                     "exact_decay_stokes": ex_b,
                     "theory_decay_ln_fit": fl.get("decay_theory_fit", nan),
                     "flume_decay_ahead": fl.get("decay_ahead", nan),
                     "flume_decay_behind": fl.get("decay_behind", nan),
                     "decay_snapshot_t_s": fl.get("decay_snapshot_t", nan),
                     "flume_crest_height_m": fl.get("crest_height", nan),
-                    "theory_height_m": th["height"],
-                    "theory_decay_stokes": th["decay_stokes"],
+                    "theory_height_m": spec.case.wave.epsilon * spec.case.flume.depth,
+                    "theory_decay_stokes": th["decay_coefficient_stokes"],
                     "epsilon": spec.case.wave.epsilon,
                     "depth": spec.case.flume.depth,
                 }
@@ -996,7 +990,7 @@ def sweep_figures(
         eps = sorted({s.case.wave.epsilon for s, _ in members})
         n = max(2, min(51, int(round((eps[-1] - eps[0]) / 0.01)) + 1))
         grid = sorted(set(np.round(np.linspace(eps[0], eps[-1], n), 10).tolist()) | set(eps))
-        theory = [{"epsilon": e, **_theory_numbers(case, e)} for e in grid]
+        theory = [{"epsilon": e, **_theory(case, e)} for e in grid]
         measured = [
             {
                 "epsilon": s.case.wave.epsilon,
@@ -1021,22 +1015,6 @@ def sweep_figures(
             )
         )
     return paths
-
-
-def _theory_numbers(case: Case, epsilon: float) -> dict[str, float]:
-    from isphflume.theory.solitary import SolitaryWave
-    from isphflume.theory.wavemaker import paddle_motion
-
-    wave = SolitaryWave(case.flume.depth, epsilon, case.wave.order, case.fluid.gravity)
-    motion = paddle_motion(wave, case.wave.start_fraction)
-    return {
-        "celerity": wave.celerity,
-        "froude": wave.froude,
-        "stroke": motion.stroke,
-        "paddle_velocity_max": motion.velocity_max,
-        "decay_coefficient": wave.decay_coefficient,
-        "decay_coefficient_stokes": wave.decay_coefficient_stokes,
-    }
 
 
 def print_table(rows: Sequence[dict[str, Any]], specs: Sequence[RunSpec], echo: Callable) -> None:

@@ -117,10 +117,14 @@ def _warn_series_range(epsilons: list[float]) -> None:
 
 
 def summarise(
-    depth: float, epsilon: float, order: int = 3, start_fraction: float = 0.002
+    depth: float,
+    epsilon: float,
+    order: int = 3,
+    start_fraction: float = 0.002,
+    gravity: float = 9.81,
 ) -> dict[str, float]:
     """Wave and paddle numbers (SI) under :data:`KEYS` for one solitary wave."""
-    wave = SolitaryWave(depth=depth, epsilon=epsilon, order=order)
+    wave = SolitaryWave(depth=depth, epsilon=epsilon, order=order, g=gravity)
     motion = paddle_motion(wave, start_fraction=start_fraction)
     return {
         "celerity": wave.celerity,
