@@ -628,7 +628,7 @@ class SolitaryProbe:
             for xg in self.case.measure.gauges
         ]
         self.rows.append([self.flume.time, paddle, xc, hc, *gauges])
-        self._profiles(self.flume.time)
+        self._profiles(self.flume.time, xc)
 
     def at_times(self) -> None:
         t = self.flume.time
@@ -649,16 +649,15 @@ class SolitaryProbe:
                 "eta": [None if not np.isfinite(v) else float(v) for v in eta],
             }
 
-    def _profiles(self, t: float) -> None:
-        """u, w over the depth at each station once the measured crest has reached it
-        (and not before ``measure.profile_time``), against Grimshaw at that crest."""
+    def _profiles(self, t: float, xc: float) -> None:
+        """u, w over the depth at each station once the measured crest ``xc`` (m) has
+        reached it (and not before ``measure.profile_time``), against Grimshaw there."""
         if t < self.case.measure.profile_time - 1e-9:
             return
         todo = [xs for xs in self.case.measure.profile_stations if f"{xs:g}" not in self.velocity]
         if not todo:
             return
         pa, f = self.flume.particles, self.flume.fluid
-        xc, _ = self._crest(self._eta())
         if not np.isfinite(xc):
             return
         for xs in todo:

@@ -1,25 +1,9 @@
-"""Diagnostics the simulation loop computes from particle arrays (pure numpy, SI units)."""
+"""Diagnostics the simulation loop computes from particle arrays (pure numpy, SI units).
 
-from isphflume.diagnostics.solitary import (
-    crest,
-    crest_fit,
-    decay_coefficient,
-    fit_celerity,
-    gauge_elevation,
-    profile_rms_error,
-    surface_elevation,
-    velocity_profile,
-    velocity_profile_error,
-)
+Everything in :mod:`isphflume.diagnostics.solitary` is available from here.
+"""
 
-__all__ = [
-    "crest",
-    "crest_fit",
-    "decay_coefficient",
-    "fit_celerity",
-    "gauge_elevation",
-    "profile_rms_error",
-    "surface_elevation",
-    "velocity_profile",
-    "velocity_profile_error",
-]
+from isphflume.diagnostics import solitary
+from isphflume.diagnostics.solitary import *  # noqa: F403
+
+__all__ = list(solitary.__all__)
