@@ -8,7 +8,6 @@ t = 0.55 s).  Numbers measured with this solver are noted beside each tolerance.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
@@ -31,13 +30,7 @@ BASE = [
 ]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_numba_thread():
-    # numba's 2-thread omp kernels were measured ~70x slower on a loaded 2-core machine
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 @pytest.fixture(scope="module")

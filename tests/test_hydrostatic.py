@@ -9,7 +9,6 @@ the measured failure as reason.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
@@ -31,14 +30,7 @@ OVERRIDES = [
 ]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_numba_thread():
-    # On a loaded 2-core machine numba's parallel kernels (omp layer, 2 threads) were
-    # measured ~70x slower per step than with 1 thread (0.19 s vs 0.0027 s at 500 particles).
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 @pytest.fixture(scope="module")
@@ -65,16 +57,24 @@ def _level(flume) -> float:
 def history(case):
     """Step the flume as run() does (eq. 20 time step) and record, after every step, the
     level and the fluid's bounding box."""
+
+    def record(flume):
+        pa, f = flume.particles, flume.fluid
+        return flume.time, _level(flume), pa.x[f].min(), pa.x[f].max(), pa.z[f].min(), pa.z[f].max()
+
+    return _step_to_end(case, record)
+
+
+def _step_to_end(case, record):
+    """Step a flume of ``case`` to END with the eq. 20 time step; rows of ``record(flume)``
+    after every step, and the flume."""
     flume = build(case)
-    pa, f = flume.particles, flume.fluid
     tm = case.time
     rows = []
     while flume.time < END - 1e-12:
         dt = min(flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max), END - flume.time)
         flume.step(dt)
-        rows.append(
-            (flume.time, _level(flume), pa.x[f].min(), pa.x[f].max(), pa.z[f].min(), pa.z[f].max())
-        )
+        rows.append(record(flume))
     return np.array(rows), flume
 
 
@@ -171,15 +171,12 @@ def interpolated_history():
         "hydrostatic",
         [*OVERRIDES, "sph.surface_pressure_gradient=interpolated", "sph.shifting=0"],
     )
-    flume = build(case)
-    pa, f = flume.particles, flume.fluid
-    tm = case.time
-    rows = []
-    while flume.time < END - 1e-12:
-        dt = min(flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max), END - flume.time)
-        flume.step(dt)
-        rows.append((flume.time, _level(flume), float(np.hypot(pa.u[f], pa.w[f]).max())))
-    return np.array(rows)
+
+    def record(flume):
+        pa, f = flume.particles, flume.fluid
+        return flume.time, _level(flume), float(np.hypot(pa.u[f], pa.w[f]).max())
+
+    return _step_to_end(case, record)[0]
 
 
 def test_interpolated_surface_gradient_holds_the_level(interpolated_history):

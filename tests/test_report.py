@@ -7,7 +7,6 @@ import base64
 import json
 import re
 
-import numba
 import pytest
 from typer.testing import CliRunner
 
@@ -32,12 +31,7 @@ PNG_1x1 = base64.b64decode(
 )
 
 
-@pytest.fixture(autouse=True)
-def _one_numba_thread():
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def _images(page: str) -> list[bytes]:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -40,13 +39,7 @@ PPE_FAILS = ["solver.maxiter=1", "solver.rtol=1e-12"]
 DT_COLLAPSES = ["time.dt_min=0.009"]
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _one_numba_thread():
-    # numba's 2-thread omp kernels were measured ~70x slower on a loaded 2-core machine
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 def _summary(folder: Path) -> dict:

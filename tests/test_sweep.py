@@ -9,7 +9,6 @@ import json
 import math
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -62,12 +61,7 @@ def _summary(folder: Path) -> dict:
     return json.loads((folder / "summary.json").read_text())
 
 
-@pytest.fixture(autouse=True)
-def _one_numba_thread():
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 
 # ----------------------------------------------------------------------------- parsing
