@@ -81,7 +81,10 @@ class Solver(_Section):
     rtol: float = Field(1.0e-8, gt=0, lt=1, description="relative residual of the PPE solve")
     maxiter: int = Field(500, ge=1, description="Krylov iterations before the solve fails")
     amg_rebuild_iterations: int = Field(
-        12, ge=1, description="rebuild the AMG hierarchy when a solve takes more iterations"
+        12,
+        ge=1,
+        description="rebuild the AMG hierarchy when a solve takes more iterations (and more"
+        " than 1.5 times those of the first solve after the last build)",
     )
 
 

@@ -34,11 +34,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numba import njit, prange
 
 from ..particles import FLUID as FLUID_KIND
 from ..particles import WALL as WALL_KIND
+from . import krylov
 
 
 @njit(cache=True, parallel=True)
@@ -175,11 +175,14 @@ class SolveInfo:
 
 @dataclass
 class PressureSolver:
-    """Krylov solve of the PPE, preconditioned and warm-started.
+    """Krylov solve of the PPE, preconditioned and warm-started (:mod:`.krylov`).
 
     method: "cg" (symmetric matrices) or "bicgstab"; preconditioner: "jacobi" or "amg"
-    (pyamg smoothed aggregation, kept from step to step and rebuilt only when a solve
-    needs more than ``rebuild_iterations`` iterations).
+    (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in numba).  The
+    hierarchy is kept from step to step, its finest level smoothing with each new
+    matrix, and rebuilt when it has aged: when a solve needs more than
+    ``rebuild_iterations`` iterations and more than 1.5 times as many as the first solve
+    after the last build.
     """
 
     method: str = "bicgstab"
@@ -190,19 +193,25 @@ class PressureSolver:
     _ml: object = field(default=None, repr=False)
     _ml_size: int = field(default=-1, repr=False)
     _ml_matrix: object = field(default=None, repr=False)  # what _ml was built from
+    _fresh: int = field(default=-1, repr=False)  # iterations of the first solve after a build
     builds: int = 0
 
     def state(self) -> dict:
-        """What a checkpoint needs to resume the same solves: the build count and the
+        """What a checkpoint needs to resume the same solves: the build count, the
         matrix the AMG hierarchy was built from (the hierarchy is rebuilt from it, with
-        the same seed, on :meth:`restore`)."""
-        return {"builds": self.builds, "matrix": self._ml_matrix}
+        the same seed, on :meth:`restore`) and the iterations it first took."""
+        return {"builds": self.builds, "matrix": self._ml_matrix, "fresh": self._fresh}
 
     def restore(self, state: dict) -> None:
         """Undo :meth:`state`: rebuild the same hierarchy from the saved matrix."""
         if state.get("matrix") is not None and self.preconditioner == "amg":
             self._amg(state["matrix"], force=True)
         self.builds = int(state["builds"])
+        self._fresh = int(state.get("fresh", -1))
+
+    def _aged(self, iterations: int) -> bool:
+        limit = max(self.rebuild_iterations, 1.5 * self._fresh)
+        return iterations > limit
 
     def _amg(self, a: sp.csr_matrix, force: bool):
         if force or self._ml is None or self._ml_size != a.shape[0]:
@@ -216,11 +225,13 @@ class PressureSolver:
             state = np.random.get_state()
             np.random.seed(20160303)
             try:
-                self._ml = pyamg.smoothed_aggregation_solver(a, max_coarse=200, keep=False)
+                ml = pyamg.smoothed_aggregation_solver(a, max_coarse=200, keep=False)
             finally:
                 np.random.set_state(state)
+            self._ml = krylov.VCycle(ml.levels)  # pyamg builds, numba applies
             self._ml_size = a.shape[0]
             self._ml_matrix = a
+            self._fresh = -1
             self.builds += 1
             return True
         return False
@@ -229,35 +240,34 @@ class PressureSolver:
         self, a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray
     ) -> tuple[np.ndarray, SolveInfo]:
         t0 = _time.perf_counter()
-        bnorm = float(np.linalg.norm(b))
+        b = np.ascontiguousarray(b, dtype=np.float64)
+        bnorm = float(np.sqrt(krylov.dot(b, b)))
         if bnorm == 0.0:
             return np.zeros_like(b), SolveInfo(0, 0.0, 0.0, False)
+        m = krylov.CSR.of(a)
+        dinv = m.diagonal_inverse()
         rebuilt = False
         total = 0  # iterations over every attempt
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
+        krylov_solve = krylov.cg if self.method == "cg" else krylov.bicgstab
         for _attempt in range(2):
             if self.preconditioner == "amg":
-                m = self._ml.aspreconditioner(cycle="V")
+                precond = self._ml
+                precond.fine(m, dinv)  # smooth with this step's matrix
             else:
-                dinv = 1.0 / a.diagonal()
-                m = spla.LinearOperator(a.shape, matvec=lambda v, d=dinv: d * v.ravel())
-            count = [0]
-
-            def cb(_xk, count=count):
-                count[0] += 1
-
-            krylov = spla.cg if self.method == "cg" else spla.bicgstab
-            x, status = krylov(
-                a, b, x0=x0, rtol=self.rtol, atol=0.0, maxiter=self.maxiter, M=m, callback=cb
-            )
-            res = float(np.linalg.norm(b - a @ x)) / bnorm
-            iterations = count[0]
+                precond = krylov.Jacobi(dinv)
+            x, iterations, converged = krylov_solve(m, b, x0, precond, self.rtol, self.maxiter)
+            r = np.empty_like(b)
+            krylov.residual(m.indptr, m.indices, m.data, x, b, r)
+            res = float(np.sqrt(krylov.dot(r, r))) / bnorm
             total += iterations
-            converged = status == 0 and np.isfinite(res)
-            if self.preconditioner != "amg" or rebuilt:
+            converged = converged and np.isfinite(res)
+            if self.preconditioner != "amg":
                 break
-            if converged and iterations <= self.rebuild_iterations:
+            if self._fresh < 0 and converged:
+                self._fresh = iterations
+            if rebuilt or (converged and not self._aged(iterations)):
                 break
             # an aged hierarchy: rebuild it for this matrix and solve again if it failed
             rebuilt = self._amg(a, force=True)

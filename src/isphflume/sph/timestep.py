@@ -5,7 +5,7 @@
 |u|max is the largest fluid speed (m/s); |f|max the largest force per unit mass (m/s^2)
 on a fluid particle: we take the larger of g and the total acceleration of the last step,
 so the force condition never relaxes past gravity's.  The paper states eq. 20 without
-coefficients; ours are in the case file (``[time]``, defaults 0.25, 0.125, 0.25).
+coefficients; ours are in the case file (``[time]``, defaults 0.25, 0.125, 0.1).
 """
 
 from __future__ import annotations

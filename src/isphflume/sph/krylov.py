@@ -1,0 +1,270 @@
+"""Preconditioned Krylov solves of the PPE in numba: BiCGSTAB and CG, with a Jacobi
+preconditioner or one V-cycle over an algebraic-multigrid hierarchy.
+
+pyamg builds the hierarchy (smoothed aggregation: the aggregates, the smoothed
+prolongators P, R = P^T and the Galerkin coarse matrices R A P); this module only
+*applies* it.  pyamg's own cycle and scipy's Krylov loops run one level at a time in
+Python, with BLAS dot products whose worker threads, on a 2-core machine, fight numba's
+for the cores; here every vector operation is a numba loop.
+
+The V-cycle: on each level one forward Gauss-Seidel sweep before the coarse correction
+and one backward sweep after it (so for a symmetric A the cycle is a symmetric
+preconditioner and CG may use it); the coarsest level is solved with its dense
+pseudo-inverse.  The Gauss-Seidel sweeps run in a fixed number of contiguous row blocks
+(Gauss-Seidel inside a block, the last iterate across blocks), so they run in parallel,
+and every reduction (dot products, norms) sums fixed chunks in a fixed order: a solve
+gives the same bits whatever the number of numba threads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit, prange
+
+BLOCKS = 16  # row blocks of a Gauss-Seidel sweep and chunks of a reduction
+
+
+@njit(cache=True, parallel=True)
+def matvec(indptr, indices, data, x, out):
+    """out = A x for a CSR matrix."""
+    n = indptr.size - 1
+    for i in prange(n):
+        s = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            s += data[k] * x[indices[k]]
+        out[i] = s
+
+
+@njit(cache=True, parallel=True)
+def residual(indptr, indices, data, x, b, out):
+    """out = b - A x."""
+    n = indptr.size - 1
+    for i in prange(n):
+        s = b[i]
+        for k in range(indptr[i], indptr[i + 1]):
+            s -= data[k] * x[indices[k]]
+        out[i] = s
+
+
+@njit(cache=True, parallel=True)
+def dot(a, b):
+    """sum a_i b_i, summed in BLOCKS fixed chunks (the same bits on any thread count)."""
+    n = a.size
+    part = np.zeros(BLOCKS)
+    for c in prange(BLOCKS):
+        s = 0.0
+        for i in range(c * n // BLOCKS, (c + 1) * n // BLOCKS):
+            s += a[i] * b[i]
+        part[c] = s
+    total = 0.0
+    for c in range(BLOCKS):
+        total += part[c]
+    return total
+
+
+@njit(cache=True, parallel=True)
+def gauss_seidel(indptr, indices, data, diag_inv, x, b, forward):
+    """One Gauss-Seidel sweep on A x = b, in place, in BLOCKS row blocks: inside a block
+    rows are relaxed in order (forward or backward) with the newest values of that
+    block, across blocks with the values from before the sweep."""
+    n = indptr.size - 1
+    x_old = x.copy()
+    for c in prange(BLOCKS):
+        lo = c * n // BLOCKS
+        hi = (c + 1) * n // BLOCKS
+        for step in range(hi - lo):
+            i = lo + step if forward else hi - 1 - step
+            s = b[i]
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if j == i:
+                    continue
+                if lo <= j < hi:
+                    s -= data[k] * x[j]
+                else:
+                    s -= data[k] * x_old[j]
+            x[i] = s * diag_inv[i]
+
+
+@njit(cache=True)
+def _axpby(a, x, b, y, out):
+    """out = a x + b y."""
+    for i in range(x.size):
+        out[i] = a * x[i] + b * y[i]
+
+
+@njit(cache=True)
+def _scale(d, x, out):
+    for i in range(x.size):
+        out[i] = d[i] * x[i]
+
+
+@njit(cache=True, parallel=True)
+def diagonal_inverse(indptr, indices, data):
+    """1 / (sum of row i's entries in column i), 0 where that sum is 0."""
+    n = indptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        d = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            if indices[k] == i:
+                d += data[k]
+        if d != 0.0:
+            out[i] = 1.0 / d
+    return out
+
+
+@dataclass
+class CSR:
+    """A CSR matrix's arrays (duplicates and unsorted rows allowed)."""
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    data: np.ndarray
+    shape: tuple[int, int]
+
+    @classmethod
+    def of(cls, m) -> CSR:
+        m = m if sp.isspmatrix_csr(m) else sp.csr_matrix(m)
+        # int64 indices: numba's loops over int32 ones measured 1.5x slower here
+        return cls(
+            m.indptr.astype(np.int64, copy=False),
+            m.indices.astype(np.int64, copy=False),
+            m.data.astype(np.float64, copy=False),
+            m.shape,
+        )
+
+    def diagonal_inverse(self) -> np.ndarray:
+        return diagonal_inverse(self.indptr, self.indices, self.data)
+
+    def matvec(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        if out is None:
+            out = np.empty(self.shape[0])
+        matvec(self.indptr, self.indices, self.data, x, out)
+        return out
+
+
+class VCycle:
+    """One V-cycle of a pyamg hierarchy (``levels`` with A, P, R) as a preconditioner;
+    the finest level's matrix is replaced by the one being solved on each call."""
+
+    def __init__(self, levels, sweeps: int = 1) -> None:
+        self.sweeps = sweeps  # Gauss-Seidel sweep pairs (forward, backward) per smoothing
+        self.A = [CSR.of(lv.A) for lv in levels]
+        self.P = [CSR.of(lv.P) for lv in levels[:-1]]
+        self.R = [CSR.of(lv.R) for lv in levels[:-1]]
+        self.dinv = [a.diagonal_inverse() for a in self.A]
+        self.coarse_inv = np.linalg.pinv(levels[-1].A.toarray())
+        self.size = self.A[0].shape[0]
+
+    def fine(self, a: CSR, dinv: np.ndarray) -> None:
+        """Smooth the finest level with this matrix (the hierarchy below stays)."""
+        self.A[0], self.dinv[0] = a, dinv
+
+    def apply(self, b: np.ndarray, level: int = 0) -> np.ndarray:
+        """x ~ A^-1 b by one V-cycle from ``level`` down."""
+        if level == len(self.A) - 1:
+            return self.coarse_inv @ b
+        a, dinv = self.A[level], self.dinv[level]
+        x = np.zeros_like(b)
+        for s in range(2 * self.sweeps - 1):
+            gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 0)
+        r = np.empty_like(b)
+        residual(a.indptr, a.indices, a.data, x, b, r)
+        xc = self.apply(self.R[level].matvec(r), level + 1)
+        x += self.P[level].matvec(xc)
+        for s in range(2 * self.sweeps - 1):
+            gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 1)
+        return x
+
+
+class Jacobi:
+    """x = D^-1 b."""
+
+    def __init__(self, dinv: np.ndarray) -> None:
+        self.dinv = dinv
+
+    def apply(self, b: np.ndarray) -> np.ndarray:
+        out = np.empty_like(b)
+        _scale(self.dinv, b, out)
+        return out
+
+
+def bicgstab(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
+    """Preconditioned BiCGSTAB (van der Vorst 1992) for A x = b from x0.
+
+    Stops when |b - A x| <= rtol |b|.  Returns (x, iterations, converged).
+    """
+    bnorm = np.sqrt(dot(b, b))
+    tol = rtol * bnorm
+    x = x0.astype(np.float64, copy=True)
+    r = np.empty_like(b)
+    residual(a.indptr, a.indices, a.data, x, b, r)
+    if np.sqrt(dot(r, r)) <= tol:
+        return x, 0, True
+    r_hat = r.copy()
+    p = np.zeros_like(b)
+    v = np.zeros_like(b)
+    t = np.empty_like(b)
+    rho = alpha = omega = 1.0
+    for it in range(1, maxiter + 1):
+        rho_new = dot(r_hat, r)
+        if rho_new == 0.0 or omega == 0.0:
+            return x, it, False  # breakdown
+        beta = (rho_new / rho) * (alpha / omega)
+        _axpby(1.0, p, -omega, v, p)
+        _axpby(1.0, r, beta, p, p)  # p = r + beta (p - omega v)
+        p_hat = m.apply(p)
+        a.matvec(p_hat, v)
+        alpha = rho_new / dot(r_hat, v)
+        _axpby(1.0, r, -alpha, v, r)  # s, kept in r
+        if np.sqrt(dot(r, r)) <= tol:
+            _axpby(1.0, x, alpha, p_hat, x)
+            return x, it, True
+        s_hat = m.apply(r)
+        a.matvec(s_hat, t)
+        tt = dot(t, t)
+        omega = dot(t, r) / tt if tt > 0.0 else 0.0
+        _axpby(1.0, x, alpha, p_hat, x)
+        _axpby(1.0, x, omega, s_hat, x)
+        _axpby(1.0, r, -omega, t, r)
+        rho = rho_new
+        if np.sqrt(dot(r, r)) <= tol:
+            return x, it, True
+    return x, maxiter, False
+
+
+def cg(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
+    """Preconditioned conjugate gradients (symmetric A and M).  As :func:`bicgstab`."""
+    bnorm = np.sqrt(dot(b, b))
+    tol = rtol * bnorm
+    x = x0.astype(np.float64, copy=True)
+    r = np.empty_like(b)
+    residual(a.indptr, a.indices, a.data, x, b, r)
+    if np.sqrt(dot(r, r)) <= tol:
+        return x, 0, True
+    z = m.apply(r)
+    p = z.copy()
+    q = np.empty_like(b)
+    rz = dot(r, z)
+    for it in range(1, maxiter + 1):
+        a.matvec(p, q)
+        pq = dot(p, q)
+        if pq == 0.0:
+            return x, it, False
+        alpha = rz / pq
+        _axpby(1.0, x, alpha, p, x)
+        _axpby(1.0, r, -alpha, q, r)
+        if np.sqrt(dot(r, r)) <= tol:
+            return x, it, True
+        z = m.apply(r)
+        rz_new = dot(r, z)
+        _axpby(1.0, z, rz_new / rz, p, p)
+        rz = rz_new
+    return x, maxiter, False
+
+
+__all__ = ["CSR", "VCycle", "Jacobi", "bicgstab", "cg", "matvec", "residual", "dot", "gauss_seidel"]

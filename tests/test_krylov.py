@@ -1,0 +1,101 @@
+"""The numba Krylov solvers and V-cycle (sph.krylov) against scipy on model problems."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pyamg
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from isphflume.sph import krylov
+
+
+def poisson(n: int, convection: float = 0.0) -> sp.csr_matrix:
+    """-lap on an n x n grid with Dirichlet sides (5-point), plus an upwind
+    convection term (nonsymmetric when convection > 0)."""
+    t = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
+    c = sp.diags([-convection, convection], [-1, 0], shape=(n, n))
+    eye = sp.identity(n)
+    return (sp.kron(eye, t + c) + sp.kron(t, eye)).tocsr()
+
+
+def vcycle(a):
+    np.random.seed(0)
+    return krylov.VCycle(pyamg.smoothed_aggregation_solver(a, max_coarse=50).levels)
+
+
+@pytest.mark.parametrize("method", ["cg", "bicgstab"])
+@pytest.mark.parametrize("pre", ["amg", "jacobi"])
+def test_symmetric_poisson_is_solved(method, pre):
+    a = poisson(40)
+    rng = np.random.default_rng(1)
+    b = rng.standard_normal(a.shape[0])
+    m = krylov.CSR.of(a)
+    precond = vcycle(a) if pre == "amg" else krylov.Jacobi(m.diagonal_inverse())
+    solve = krylov.cg if method == "cg" else krylov.bicgstab
+    x, iterations, ok = solve(m, b, np.zeros_like(b), precond, 1e-10, 2000)
+    assert ok
+    assert np.linalg.norm(b - a @ x) <= 1e-10 * np.linalg.norm(b) * (1 + 1e-9)
+    exact = spla.spsolve(a.tocsc(), b)
+    assert np.abs(x - exact).max() <= 1e-7 * np.abs(exact).max()
+    if pre == "amg":  # a V-cycle preconditioner: iterations nearly independent of size
+        assert iterations <= 25
+
+
+def test_bicgstab_solves_a_nonsymmetric_system_with_amg():
+    a = poisson(30, convection=0.5)
+    b = np.ones(a.shape[0])
+    x, _, ok = krylov.bicgstab(krylov.CSR.of(a), b, np.zeros_like(b), vcycle(a), 1e-9, 500)
+    assert ok
+    assert np.linalg.norm(b - a @ x) <= 1e-9 * np.linalg.norm(b) * (1 + 1e-9)
+
+
+def test_a_warm_start_at_the_solution_takes_no_iteration():
+    a = poisson(20)
+    b = np.ones(a.shape[0])
+    exact = spla.spsolve(a.tocsc(), b)
+    _, iterations, ok = krylov.bicgstab(krylov.CSR.of(a), b, exact, vcycle(a), 1e-8, 50)
+    assert ok and iterations == 0
+
+
+def test_duplicate_and_unsorted_entries_are_summed():
+    rng = np.random.default_rng(2)
+    rows = rng.integers(0, 50, 600)
+    cols = rng.integers(0, 50, 600)
+    vals = rng.standard_normal(600)
+    dense = np.zeros((50, 50))
+    np.add.at(dense, (rows, cols), vals)
+    order = np.argsort(rows, kind="stable")
+    rows, cols, vals = rows[order], cols[order], vals[order]  # rows grouped, columns not
+    indptr = np.searchsorted(rows, np.arange(51))
+    m = krylov.CSR(indptr, cols, vals, (50, 50))
+    x = rng.standard_normal(50)
+    assert np.allclose(m.matvec(x), dense @ x, rtol=1e-12, atol=1e-12)
+    d = np.diag(dense)
+    assert np.allclose(m.diagonal_inverse(), np.where(d != 0, 1 / np.where(d != 0, d, 1), 0))
+
+
+def test_dot_is_the_dot_product():
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 7, 1000, 12345):
+        a, b = rng.standard_normal(n), rng.standard_normal(n)
+        assert krylov.dot(a, b) == pytest.approx(float(np.dot(a, b)), rel=1e-12, abs=1e-12)
+
+
+def test_the_same_bits_on_one_thread_and_on_all():
+    a = poisson(60, convection=0.2)
+    b = np.random.default_rng(4).standard_normal(a.shape[0])
+    pre = vcycle(a)
+    m = krylov.CSR.of(a)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        x1, it1, _ = krylov.bicgstab(m, b, np.zeros_like(b), pre, 1e-8, 500)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        xn, itn, _ = krylov.bicgstab(m, b, np.zeros_like(b), pre, 1e-8, 500)
+    finally:
+        numba.set_num_threads(threads)
+    assert it1 == itn
+    assert np.array_equal(x1, xn)
