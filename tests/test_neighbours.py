@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from isphflume.sph.kernel import f_scalar, kernel
-from isphflume.sph.neighbours import brute_force_pairs, find_neighbours
+from isphflume.sph.neighbours import NeighbourBuffers, brute_force_pairs, find_neighbours
 
 H = 0.37
 CELL = 2.0 * H
@@ -132,3 +132,17 @@ def test_pair_just_inside_support_across_a_rounded_cell_boundary():
     assert brute_force_pairs(x, z, active, h) == {(1, 2), (2, 1)}
     nb = find_neighbours(x, z, active, h)
     assert set(_pairs(nb)) == {(1, 2), (2, 1)}
+
+
+def test_reused_buffers_give_the_fresh_search():
+    # clouds that grow and shrink: the buffers are reallocated, then reused as views
+    rng = np.random.default_rng(7)
+    buffers = NeighbourBuffers()
+    for n in (50, 400, 120, 400, 10, 900):
+        x, z = rng.uniform(0, 5, n), rng.uniform(0, 3, n)
+        active = rng.random(n) < 0.9
+        fresh = find_neighbours(x, z, active, 0.3)
+        reused = find_neighbours(x, z, active, 0.3, buffers)
+        assert buffers.capacity >= fresh.nnz
+        for name in ("ptr", "idx", "xij", "zij", "rij2", "fij", "wij"):
+            np.testing.assert_array_equal(getattr(reused, name), getattr(fresh, name))

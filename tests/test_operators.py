@@ -81,6 +81,18 @@ def test_gradient_difference_of_linear_field(patch):
     np.testing.assert_allclose(gz[i], A_Z, rtol=1.2e-2)
 
 
+def test_velocity_gradient_is_two_gradients_in_one_pass(patch):
+    rng = np.random.default_rng(5)
+    u, w = rng.standard_normal(patch.x.size), rng.standard_normal(patch.x.size)
+    nb = patch.nb
+    got = op.velocity_gradient(
+        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, patch.vol, u, w, patch.active
+    )
+    want = (*_grad(patch, u), *_grad(patch, w))
+    for g, e in zip(got, want, strict=True):
+        np.testing.assert_allclose(g, e, rtol=1e-12, atol=1e-9)
+
+
 @pytest.mark.parametrize("symmetric", [True, False])
 def test_pressure_gradient_of_linear_field(patch, symmetric):
     # a large offset: the symmetric form (eq. 15) carries 2 p_i sum V grad W, zero by symmetry

@@ -37,7 +37,7 @@ from .particles import DUMMY, FLUID, WALL, Particles
 from .sph import operators as op
 from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d
-from .sph.neighbours import find_neighbours
+from .sph.neighbours import NeighbourBuffers, find_neighbours
 from .sph.ppe import PressureSolver, assemble
 from .sph.timestep import max_speed, time_step
 
@@ -151,6 +151,7 @@ class Flume:
         norm = np.hypot(nx, nz)
         norm[norm == 0] = 1.0
         self.normal_x, self.normal_z = nx / norm, nz / norm
+        self._pairs = NeighbourBuffers()
 
     def _keep_in_box(self, dt: float) -> int:
         """Put fluid particles nearer than dx/4 to the box's left (the paddle's face, when
@@ -199,7 +200,7 @@ class Flume:
             clock = now
 
         # 1. neighbours
-        nb = find_neighbours(pa.x, pa.z, self.active, ph.h)
+        nb = find_neighbours(pa.x, pa.z, self.active, ph.h, self._pairs)
         lap("neighbours")
 
         # 2. free surface: fluid by div r (sph.freesurface); a wall particle with no fluid
@@ -363,11 +364,8 @@ class Flume:
                 ph.shifting * ph.h**2, 0.1 * ph.dx,
             )  # fmt: skip
             # carry the velocity with the shift: u(r + dr) = u + dr . grad u
-            gux, guz = op.gradient_difference(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, self.fluid
-            )
-            gwx, gwz = op.gradient_difference(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.w, self.fluid
+            gux, guz, gwx, gwz = op.velocity_gradient(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, self.fluid
             )
             pa.u[f] += sx[f] * gux[f] + sz[f] * guz[f]
             pa.w[f] += sx[f] * gwx[f] + sz[f] * gwz[f]

@@ -136,8 +136,34 @@ def _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij,
                         k += 1
 
 
-def find_neighbours(x: np.ndarray, z: np.ndarray, active: np.ndarray, h: float) -> Neighbours:
-    """All pairs closer than the support 2h, for the ``active`` particles (cells of side 2h)."""
+class NeighbourBuffers:
+    """Pair arrays that successive searches fill in turn instead of allocating fresh ones
+    (a fresh 6 MB array a step costs its page faults).  A search that uses them
+    overwrites the pairs of the previous one: keep one per time-stepping loop."""
+
+    def __init__(self) -> None:
+        self.capacity = 0
+        self.arrays: tuple[np.ndarray, ...] = ()
+
+    def take(self, nnz: int) -> tuple[np.ndarray, ...]:
+        """idx and the five pair arrays, each of length nnz."""
+        if nnz > self.capacity:
+            self.capacity = int(1.25 * nnz) + 64
+            self.arrays = (np.empty(self.capacity, dtype=np.int64),) + tuple(
+                np.empty(self.capacity) for _ in range(5)
+            )
+        return tuple(a[:nnz] for a in self.arrays)
+
+
+def find_neighbours(
+    x: np.ndarray,
+    z: np.ndarray,
+    active: np.ndarray,
+    h: float,
+    buffers: NeighbourBuffers | None = None,
+) -> Neighbours:
+    """All pairs closer than the support 2h, for the ``active`` particles (cells of side
+    2h); the pair arrays are views into ``buffers`` when given."""
     # cells a hair wider than the support, so that round-off in the binning can never
     # put two particles closer than 2h into cells two apart
     cell = 2.0 * h * (1.0 + 1e-9)
@@ -150,8 +176,11 @@ def find_neighbours(x: np.ndarray, z: np.ndarray, active: np.ndarray, h: float) 
     ptr = np.zeros(x.size + 1, dtype=np.int64)
     np.cumsum(counts, out=ptr[1:])
     nnz = int(ptr[-1])
-    idx = np.empty(nnz, dtype=np.int64)
-    xij, zij, rij2, fij, wij = (np.empty(nnz) for _ in range(5))
+    if buffers is None:
+        idx = np.empty(nnz, dtype=np.int64)
+        xij, zij, rij2, fij, wij = (np.empty(nnz) for _ in range(5))
+    else:
+        idx, xij, zij, rij2, fij, wij = buffers.take(nnz)
     _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij)
     return Neighbours(ptr, idx, xij, zij, rij2, fij, wij)
 

@@ -186,6 +186,37 @@ def gradient_difference(ptr, idx, xij, zij, fij, vol, a, active):
 
 
 @njit(cache=True, parallel=True)
+def velocity_gradient(ptr, idx, xij, zij, fij, vol, u, w, active):
+    """grad u_i and grad w_i as :func:`gradient_difference`, in one pass (1/s):
+    (du/dx, du/dz, dw/dx, dw/dz)."""
+    n = ptr.size - 1
+    ux = np.zeros(n)
+    uz = np.zeros(n)
+    wx = np.zeros(n)
+    wz = np.zeros(n)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        sux = 0.0
+        suz = 0.0
+        swx = 0.0
+        swz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            cu = vol[j] * (u[j] - u[i]) * fij[k]
+            cw = vol[j] * (w[j] - w[i]) * fij[k]
+            sux += cu * xij[k]
+            suz += cu * zij[k]
+            swx += cw * xij[k]
+            swz += cw * zij[k]
+        ux[i] = sux
+        uz[i] = suz
+        wx[i] = swx
+        wz[i] = swz
+    return ux, uz, wx, wz
+
+
+@njit(cache=True, parallel=True)
 def wet_walls(ptr, idx, zij, kind, wall_kind, fluid_kind, below):
     """True for a wall particle with a fluid neighbour level with or above it.
 

@@ -156,7 +156,11 @@ def assemble(
     _fill(nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, nb.wij, vol, link, kind, unknown,
           dirichlet, eta2, offset, accel[0], accel[1], velocity[0], velocity[1], normal[0], normal[1],
           1.0 / dt, rho, d_ref, rowptr, cols, vals, rhs)  # fmt: skip
-    a = sp.csr_matrix((vals, cols, rowptr), shape=(n_unknown, n_unknown))
+    a = sp.csr_matrix((n_unknown, n_unknown))
+    # int64 indices kept as they are (scipy's constructor would copy them to int32, and
+    # the numba solver's loops run faster over int64)
+    a.data, a.indices, a.indptr = vals, cols, rowptr
+    a.has_sorted_indices = False
     a.has_canonical_format = False
     return a, rhs
 
