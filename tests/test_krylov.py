@@ -99,3 +99,18 @@ def test_the_same_bits_on_one_thread_and_on_all():
         numba.set_num_threads(threads)
     assert it1 == itn
     assert np.array_equal(x1, xn)
+
+
+def test_the_zero_start_sweep_is_the_forward_sweep_from_zero():
+    a = poisson(25, convection=0.3)
+    m = krylov.CSR.of(a)
+    b = np.random.default_rng(6).standard_normal(a.shape[0])
+    dinv = m.diagonal_inverse()
+    x = np.zeros_like(b)
+    krylov.gauss_seidel(m.indptr, m.indices, m.data, dinv, x, b, True)
+    y = np.full_like(b, np.nan)  # whatever it holds is overwritten
+    krylov.gauss_seidel_from_zero(m.indptr, m.indices, m.data, dinv, y, b)
+    np.testing.assert_array_equal(x, y)
+    # and a sweep reduces the error of a diagonally dominant system
+    exact = spla.spsolve(a.tocsc(), b)
+    assert np.linalg.norm(x - exact) < np.linalg.norm(exact)

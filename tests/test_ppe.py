@@ -80,7 +80,7 @@ def test_matrix_is_symmetric_m_matrix(problem):
 @pytest.mark.parametrize("method, preconditioner", COMBOS)
 def test_manufactured_solution(problem, method, preconditioner):
     a, b, p_exact, _ = problem
-    solver = PressureSolver(method=method, preconditioner=preconditioner)
+    solver = PressureSolver(method=method, preconditioner=preconditioner, rtol=1e-8)
     p, info = solver.solve(a, b, np.zeros_like(b))
     assert np.max(np.abs(p - p_exact)) < 1e-6 * np.max(np.abs(p_exact))
     assert info.iterations >= 1

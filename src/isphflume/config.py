@@ -78,7 +78,13 @@ class Time(_Section):
 class Solver(_Section):
     ppe: Literal["cg", "bicgstab"] = "bicgstab"
     preconditioner: Literal["jacobi", "amg"] = "amg"
-    rtol: float = Field(1.0e-8, gt=0, lt=1, description="relative residual of the PPE solve")
+    rtol: float = Field(
+        1.0e-6,
+        gt=0,
+        lt=1,
+        description="relative residual of the PPE solve (1e-6 and 1e-8 gave the same wave"
+        " within its run-to-run spread at dx = 0.01)",
+    )
     maxiter: int = Field(500, ge=1, description="Krylov iterations before the solve fails")
     amg_rebuild_iterations: int = Field(
         12,

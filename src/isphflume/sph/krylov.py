@@ -89,6 +89,23 @@ def gauss_seidel(indptr, indices, data, diag_inv, x, b, forward):
             x[i] = s * diag_inv[i]
 
 
+@njit(cache=True, parallel=True)
+def gauss_seidel_from_zero(indptr, indices, data, diag_inv, x, b):
+    """:func:`gauss_seidel` forward from x = 0 (the first sweep of a V-cycle level):
+    the same result without reading the zeros of the other blocks."""
+    n = indptr.size - 1
+    for c in prange(BLOCKS):
+        lo = c * n // BLOCKS
+        hi = (c + 1) * n // BLOCKS
+        for i in range(lo, hi):
+            s = b[i]
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if lo <= j < i:
+                    s -= data[k] * x[j]
+            x[i] = s * diag_inv[i]
+
+
 @njit(cache=True)
 def _axpby(a, x, b, y, out):
     """out = a x + b y."""
@@ -169,8 +186,9 @@ class VCycle:
         if level == len(self.A) - 1:
             return self.coarse_inv @ b
         a, dinv = self.A[level], self.dinv[level]
-        x = np.zeros_like(b)
-        for s in range(2 * self.sweeps - 1):
+        x = np.empty_like(b)
+        gauss_seidel_from_zero(a.indptr, a.indices, a.data, dinv, x, b)
+        for s in range(1, 2 * self.sweeps - 1):
             gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 0)
         r = np.empty_like(b)
         residual(a.indptr, a.indices, a.data, x, b, r)
@@ -267,4 +285,15 @@ def cg(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
     return x, maxiter, False
 
 
-__all__ = ["CSR", "VCycle", "Jacobi", "bicgstab", "cg", "matvec", "residual", "dot", "gauss_seidel"]
+__all__ = [
+    "CSR",
+    "VCycle",
+    "Jacobi",
+    "bicgstab",
+    "cg",
+    "matvec",
+    "residual",
+    "dot",
+    "gauss_seidel",
+    "gauss_seidel_from_zero",
+]

@@ -68,7 +68,7 @@ def _bin(x, z, cell, xmin, zmin, nx, nz):
 
 
 @njit(cache=True, parallel=True)
-def _count(x, z, active, cid, start, order, nx, nz, r2max):
+def _count(x, z, active, cid, start, order, xs, zs, nx, nz, r2max):
     n = x.size
     counts = np.zeros(n, dtype=np.int64)
     for i in prange(n):
@@ -82,25 +82,20 @@ def _count(x, z, active, cid, start, order, nx, nz, r2max):
             jz = cz + dz
             if jz < 0 or jz >= nz:
                 continue
-            for dxc in range(-1, 2):
-                jx = cx + dxc
-                if jx < 0 or jx >= nx:
-                    continue
-                cc = jz * nx + jx
-                for s in range(start[cc], start[cc + 1]):
-                    j = order[s]
-                    if j == i:
-                        continue
-                    ddx = x[i] - x[j]
-                    ddz = z[i] - z[j]
-                    if ddx * ddx + ddz * ddz < r2max:
-                        k += 1
+            lo = max(cx - 1, 0)
+            hi = min(cx + 1, nx - 1)
+            # the three cells of a row are contiguous in cell order
+            for s in range(start[jz * nx + lo], start[jz * nx + hi + 1]):
+                ddx = x[i] - xs[s]
+                ddz = z[i] - zs[s]
+                if ddx * ddx + ddz * ddz < r2max and order[s] != i:
+                    k += 1
         counts[i] = k
     return counts
 
 
 @njit(cache=True, parallel=True)
-def _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij):
+def _fill(x, z, active, cid, start, order, xs, zs, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij):  # fmt: skip
     n = x.size
     for i in prange(n):
         if not active[i]:
@@ -113,27 +108,24 @@ def _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij,
             jz = cz + dz
             if jz < 0 or jz >= nz:
                 continue
-            for dxc in range(-1, 2):
-                jx = cx + dxc
-                if jx < 0 or jx >= nx:
-                    continue
-                cc = jz * nx + jx
-                for s in range(start[cc], start[cc + 1]):
+            lo = max(cx - 1, 0)
+            hi = min(cx + 1, nx - 1)
+            for s in range(start[jz * nx + lo], start[jz * nx + hi + 1]):
+                ddx = x[i] - xs[s]
+                ddz = z[i] - zs[s]
+                r2 = ddx * ddx + ddz * ddz
+                if r2 < r2max:
                     j = order[s]
                     if j == i:
                         continue
-                    ddx = x[i] - x[j]
-                    ddz = z[i] - z[j]
-                    r2 = ddx * ddx + ddz * ddz
-                    if r2 < r2max:
-                        r = np.sqrt(r2)
-                        idx[k] = j
-                        xij[k] = ddx
-                        zij[k] = ddz
-                        rij2[k] = r2
-                        fij[k] = f_scalar(r, h)
-                        wij[k] = w_scalar(r, h)
-                        k += 1
+                    r = np.sqrt(r2)
+                    idx[k] = j
+                    xij[k] = ddx
+                    zij[k] = ddz
+                    rij2[k] = r2
+                    fij[k] = f_scalar(r, h)
+                    wij[k] = w_scalar(r, h)
+                    k += 1
 
 
 class NeighbourBuffers:
@@ -171,8 +163,9 @@ def find_neighbours(
     nx = max(1, int((x.max() - xmin) / cell) + 1)
     nz = max(1, int((z.max() - zmin) / cell) + 1)
     cid, start, order = _bin(x, z, cell, xmin, zmin, nx, nz)
+    xs, zs = x[order], z[order]  # coordinates in cell order: contiguous within a cell row
     r2max = (2.0 * h) ** 2
-    counts = _count(x, z, active, cid, start, order, nx, nz, r2max)
+    counts = _count(x, z, active, cid, start, order, xs, zs, nx, nz, r2max)
     ptr = np.zeros(x.size + 1, dtype=np.int64)
     np.cumsum(counts, out=ptr[1:])
     nnz = int(ptr[-1])
@@ -181,7 +174,7 @@ def find_neighbours(
         xij, zij, rij2, fij, wij = (np.empty(nnz) for _ in range(5))
     else:
         idx, xij, zij, rij2, fij, wij = buffers.take(nnz)
-    _fill(x, z, active, cid, start, order, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij)
+    _fill(x, z, active, cid, start, order, xs, zs, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij)  # fmt: skip
     return Neighbours(ptr, idx, xij, zij, rij2, fij, wij)
 
 

@@ -95,14 +95,16 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             diag += c
             if dirichlet[i] or dirichlet[j]:
                 continue
-            # several dummies may fold into one wall column: merge duplicates
+            # several dummies (and the wall particle itself) may fold into one wall
+            # column: merge duplicates (a fluid column is never repeated)
             col = unknown[j]
             found = False
-            for s in range(start + 1, m):
-                if cols[s] == col:
-                    vals[s] -= c
-                    found = True
-                    break
+            if kind[j] == WALL_KIND:
+                for s in range(start + 1, m):
+                    if cols[s] == col:
+                        vals[s] -= c
+                        found = True
+                        break
             if not found:
                 cols[m] = col
                 vals[m] = -c
@@ -191,7 +193,7 @@ class PressureSolver:
 
     method: str = "bicgstab"
     preconditioner: str = "amg"
-    rtol: float = 1e-8
+    rtol: float = 1e-6
     maxiter: int = 500
     rebuild_iterations: int = 12
     _ml: object = field(default=None, repr=False)
