@@ -187,9 +187,10 @@ def test_resume_takes_no_case_and_a_completed_run_is_left_alone(solitary_referen
 
 
 def test_blow_up_keeps_the_last_good_checkpoint(tmp_path):
-    # eq. 20 with coefficients of 1 (4 and 10 times the defaults) and dt up to 0.05 s:
-    # the surge throws fluid over the walls (measured: 'step 154, t = 1.0348 s: 1 fluid
-    # particles left the tank (first: #58 at x = -0.06 m, z = 1.607 m)')
+    # eq. 20 with coefficients of 1 (4 and 10 times the defaults), dt up to 0.05 s and no
+    # particle shifting: the surge throws fluid over the walls (measured: 'step 351,
+    # t = 1.2699 s: 1 fluid particles left the tank (first: #78 at x = 0.0125 m,
+    # z = 12.01 m)')
     case = load_case(
         "dambreak",
         [
@@ -197,6 +198,7 @@ def test_blow_up_keeps_the_last_good_checkpoint(tmp_path):
             "time.cfl=1.0",
             "time.force=1.0",
             "time.dt_max=0.05",
+            "sph.shifting=0",
             "time.end=2.0",
             "output.vtk=false",
             "output.figures=false",

@@ -63,3 +63,24 @@ def test_wave_forms_where_theory_puts_it(summary):
 def test_wave_height_near_target(summary):
     # measured +2.4 % at t = 3 s (dx = h/8); the issue asks for 20 % at a coarse resolution
     assert abs(summary["measured"]["height_error_percent"]["3"]) < 20.0
+
+
+def test_celerity_stops_where_the_end_wall_starts():
+    # a crest track that runs into the end wall at c = 1.5 m/s and comes back as the
+    # reflected wave: only the free part, before the crest is 2 h/alpha from the wall,
+    # may enter the celerity
+    from isphflume.simulation import SolitaryProbe
+
+    case = load_case("solitary", ["resolution.dx=0.04"])
+    probe = SolitaryProbe(case, build(case))
+    length, depth = probe.length, case.flume.depth
+    t = np.arange(0.0, 12.0, 0.05)
+    x = 0.5 + 1.5 * t
+    hit = length - 0.05
+    back = x > hit
+    x[back] = hit - 1.4 * (t[back] - t[~back][-1])  # the reflected crest, moving back
+    probe.rows = [[ti, 0.1, xi, 0.06] for ti, xi in zip(t, x, strict=True)]
+    measured = probe.summary()["measured"]
+    assert measured["celerity"] == pytest.approx(1.5, rel=1e-9)
+    limit = length - 2.0 * depth / probe.wave.alpha
+    assert measured["end_wall_reached"] == pytest.approx(t[x > limit][0])

@@ -573,6 +573,7 @@ class SolitaryProbe:
         self.depth = case.flume.depth
         self.dx = case.resolution.dx
         length = case.flume.length_factor * self.depth
+        self.length = length
         self.x_grid = np.arange(self.dx, length, self.dx)
         pa = flume.particles
         self.x0_paddle = float(pa.x[pa.moving & (pa.kind == 1)].max())
@@ -691,8 +692,16 @@ class SolitaryProbe:
         measured: dict[str, Any] = {}
         if rows.size:
             t, xc, hc = rows[:, 0], rows[:, 2], rows[:, 3]
-            # formed: the paddle has stopped and the crest is 5 depths out
+            # formed: the paddle has stopped and the crest is 5 depths out; free: and
+            # the end wall is still two half-widths (h/alpha) ahead of the crest, before
+            # the crest first got nearer (after that the wave runs up the wall, and the
+            # crest found is the reflected wave's)
             formed = (t >= paddle.duration) & (xc > 5.0 * self.depth) & np.isfinite(xc)
+            near_end = formed & (xc > self.length - 2.0 * self.depth / max(wave.alpha, 1e-6))
+            if near_end.any():
+                t_end_free = float(t[near_end][0])
+                formed &= t < t_end_free
+                measured["end_wall_reached"] = t_end_free
             measured["celerity"] = self.dg.fit_celerity(t[formed], xc[formed])
             measured["celerity_error_percent"] = (
                 100.0 * (measured["celerity"] - wave.celerity) / wave.celerity

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .kernel import f_scalar, w_scalar
+from .kernel import alpha_d
 
 
 @dataclass
@@ -97,6 +97,9 @@ def _count(x, z, active, cid, start, order, xs, zs, nx, nz, r2max):
 @njit(cache=True, parallel=True)
 def _fill(x, z, active, cid, start, order, xs, zs, nx, nz, r2max, h, ptr, idx, xij, zij, rij2, fij, wij):  # fmt: skip
     n = x.size
+    inv_h = 1.0 / h
+    alpha = alpha_d(h)
+    a = alpha * inv_h * inv_h
     for i in prange(n):
         if not active[i]:
             continue
@@ -118,13 +121,22 @@ def _fill(x, z, active, cid, start, order, xs, zs, nx, nz, r2max, h, ptr, idx, x
                     j = order[s]
                     if j == i:
                         continue
-                    r = np.sqrt(r2)
+                    # W and F of eq. 14 together, with the divisions taken out of
+                    # the loop (kernel.w_scalar and f_scalar, which the tests check)
+                    q = np.sqrt(r2) * inv_h
+                    if q < 1.0:
+                        w = alpha * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+                        f = a * (-3.0 + 2.25 * q)
+                    else:
+                        t = 2.0 - q
+                        w = alpha * 0.25 * t * t * t
+                        f = -0.75 * a * t * t / q
                     idx[k] = j
                     xij[k] = ddx
                     zij[k] = ddz
                     rij2[k] = r2
-                    fij[k] = f_scalar(r, h)
-                    wij[k] = w_scalar(r, h)
+                    fij[k] = f
+                    wij[k] = w
                     k += 1
 
 

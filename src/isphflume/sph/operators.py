@@ -329,7 +329,7 @@ def shifting_displacement(gcx, gcz, fluid, surface_band, coeff, cap):
     return sx, sz
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def keep_off_walls(ptr, idx, x, z, u, w, nx, nz, kind, wall_kind, fluid, gap):
     """A safeguard, not physics: a fluid particle nearer than ``gap`` (m) to the wall line
     of its nearest wall particle is put back at ``gap`` along that wall's normal, and its
@@ -340,8 +340,8 @@ def keep_off_walls(ptr, idx, x, z, u, w, nx, nz, kind, wall_kind, fluid, gap):
     it is approximate for particles that moved far in the step (they are rare).
     """
     n = ptr.size - 1
-    moved = 0
-    for i in range(n):
+    moved = np.zeros(n, dtype=np.int64)  # only fluid i is written: the walls stay put
+    for i in prange(n):
         if not fluid[i]:
             continue
         best = -1
@@ -364,8 +364,8 @@ def keep_off_walls(ptr, idx, x, z, u, w, nx, nz, kind, wall_kind, fluid, gap):
             if vn < 0.0:
                 u[i] -= vn * nx[best]
                 w[i] -= vn * nz[best]
-            moved += 1
-    return moved
+            moved[i] = 1
+    return moved.sum()
 
 
 @njit(cache=True, parallel=True)
