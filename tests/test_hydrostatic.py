@@ -97,9 +97,25 @@ def test_free_surface_is_exactly_the_top_row_at_the_first_step(case):
 def test_first_step_pressure_is_hydrostatic(case):
     flume = build(case)
     flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
-    # p = 0 on the top particle row (z = h - dx/2) shifts the profile by about rho g dx/2,
-    # a relative L2 error of (dx/2) / rms(h - z) = 0.01 / 0.17 ~ 0.058 here; measured 0.0505
-    assert hydrostatic_error(flume, case) < 0.06
+    # p = 0 on the surface, dx/2 above the top row: what is left is the PPE's truncated
+    # Laplacian one row down (+16 Pa) and the lattice factor of eq. 15 (1.0105 at
+    # h = 1.3 dx, the slope 1 % off); measured 0.0073
+    assert hydrostatic_error(flume, case) < 0.02
+
+
+def test_pressure_zero_at_the_particles_is_half_a_spacing_low():
+    # the paper's condition, p = 0 at the top row's centres (z = h - dx/2), shifts the
+    # whole profile by rho g dx/2: a relative L2 error of about (dx/2) / rms(h - z)
+    # = 0.01 / 0.173 = 0.058 (measured 0.0505), and p on the top row exactly 0
+    case = load_case("hydrostatic", [*OVERRIDES, "sph.free_surface_pressure=particle"])
+    flume = build(case)
+    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
+    depth = (np.arange(round(DEPTH / DX)) + 0.5) * DX  # h - z of the particle rows
+    predicted = (DX / 2) / np.sqrt(np.mean(depth**2))
+    assert hydrostatic_error(flume, case) == pytest.approx(predicted, rel=0.2)
+    f = flume.fluid
+    top = f & np.isclose(flume.particles.z, flume.particles.z[f].max())
+    assert np.all(flume.particles.p[top] == 0.0)
 
 
 # ----------------------------------------------------------------------------- the run
@@ -122,30 +138,21 @@ def test_run_completes_without_losing_a_particle(case, summary, history):
     assert np.isfinite(flume.particles.p).all()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured pressure_error_rel = 0.064 at t = 0.5 s (0.149 before the mirrored"
-    " surface gradient): p = 0 is imposed at the top particles' centres, dx/2 below the"
-    " surface, so p is about rho g dx/2 low throughout, and the rows below the surface"
-    " settle a little (the PPE's truncated Laplacian there)",
-)
 def test_pressure_stays_hydrostatic(summary):
-    # a still tank keeps the first-step error (0.0505, the O(dx) surface offset) up to a
-    # small margin: 6 %. (The same solver measures 0.022 at t = 0.5 s at dx = 0.01.)
-    assert summary["pressure_error_rel"] < 0.06
+    # the first step's error (0.0073) plus the slope that eq. 15's lattice factor
+    # (1.0105) lets the pressure settle to: 1 % of rho g over the depth. Measured 0.0082
+    # at t = 0.5 s (0.064 with p = 0 at the particles, sph.free_surface_pressure =
+    # "particle"; 0.022 so at dx = 0.01)
+    assert summary["pressure_error_rel"] < 0.02
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured max fluid speed 0.070 m/s at t = 0.08 s (0.417 m/s before the mirrored"
-    " surface gradient), 0.018 m/s at the end: the top rows settle at first (-1 m/s^2 on"
-    " the top row, -2.3 m/s^2 in its corners against the walls), then the tank is still",
-)
 def test_fluid_stays_still(summary):
     # Bound: the free-fall speed over one particle spacing, sqrt(2 g dx) = 0.63 m/s. A
     # particle-scale error (a particle losing its support for one spacing) gives speeds of
     # that order; sqrt(g h) = 1.7 m/s would be too loose to catch it. Still water must stay
-    # an order of magnitude below the particle-scale free-fall speed.
+    # an order of magnitude below the particle-scale free-fall speed. Measured: 0.013 m/s
+    # (0.070 m/s while the surface normal at the corners counted the dry wall above the
+    # water, which pushed the corner particles off the walls)
     bound = 0.1 * np.sqrt(2.0 * G * DX)
     history = np.array(summary["max_speed_history"])
     assert history[:, 1].max() < bound

@@ -135,6 +135,12 @@ class SPH(_Section):
     position_update: Literal["trapezoid", "euler"] = Field(
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
     )
+    free_surface_pressure: Literal["particle", "surface"] = Field(
+        "surface",
+        description="where the PPE's p = 0 holds: at the free-surface particles' centres"
+        " (particle, the paper), or on the surface dx/2 beyond them, which gives those"
+        " particles rho g (dx/2) n_z (surface)",
+    )
     surface_pressure_gradient: Literal["mirrored", "kernel", "interpolated"] = Field(
         "mirrored",
         description="on free-surface particles: the SPH gradient with its normal part"

@@ -4,8 +4,10 @@
 in this order:
 
 1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
-2. surface      div r + cone scan (+ div r < 1.5 directly) on fluid (sph.freesurface),
-                splashes and dry walls -> p = 0
+2. surface      div r + cone scan (+ div r < 1.5 directly) on fluid (sph.freesurface);
+                its outward normal; p there: rho g (dx/2) n_z, the hydrostatic pressure
+                half a spacing below the surface (or 0, the paper's); splashes and dry
+                walls -> p = 0
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
 4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
@@ -68,6 +70,7 @@ class Physics:
     shifting: float = 0.5
     position_update: str = "trapezoid"
     surface_pressure_gradient: str = "mirrored"
+    free_surface_pressure: str = "surface"
     free_surface_direct: float = 1.5
 
     @property
@@ -93,6 +96,7 @@ class Physics:
             shifting=s.shifting,
             position_update=s.position_update,
             surface_pressure_gradient=s.surface_pressure_gradient,
+            free_surface_pressure=s.free_surface_pressure,
             free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
         )
 
@@ -220,6 +224,25 @@ class Flume:
         wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, 0.5 * ph.dx)
         surface |= (pa.kind == WALL) & ~wet
         pa.free_surface = surface
+        top = self.fluid & surface
+        # the surface's outward normal n = -grad C/|grad C| on free-surface fluid, from the
+        # fluid and the wet boundary only: a dry wall above the water line (and its
+        # dummies) would tilt n away from the wall at a corner
+        dry = (pa.kind == WALL) & ~wet
+        dry[pa.kind == DUMMY] = dry[pa.link[pa.kind == DUMMY]]
+        gcx, gcz = op.concentration_gradient_over(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, top, ~dry
+        )
+        gnorm = np.hypot(gcx, gcz)
+        has_normal = top & (gnorm > 0.0)
+        safe = np.where(has_normal, gnorm, 1.0)
+        n_x = np.where(has_normal, -gcx / safe, 0.0)
+        n_z = np.where(has_normal, -gcz / safe, 0.0)
+        p_surface = np.zeros(pa.n)
+        if ph.free_surface_pressure == "surface":
+            # the surface lies about dx/2 beyond a surface particle's centre, along n: the
+            # particle's pressure is the hydrostatic rho g (dx/2) n_z, not 0
+            p_surface[top] = rho * ph.gravity * 0.5 * ph.dx * np.maximum(n_z[top], 0.0)
 
         # 3. predictor (eq. 6): viscous (eq. 18) and gravity on fluid; walls prescribed
         u_n, w_n = pa.u.copy(), pa.w.copy()
@@ -272,19 +295,26 @@ class Flume:
         a, rhs = assemble(
             nb, self.vol, pa.link, pa.kind, self.unknown, surface, ph.eta2, source, offset,
             (accel_x, accel_z), rho, ph.h, (u_n, w_n), (self.normal_x, self.normal_z), dt,
+            p_surface,
         )  # fmt: skip
         lap("ppe_assembly")
         p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
         lap("ppe_solve")
         p = np.zeros(pa.n)
         p[self.active] = p_act
-        p[surface] = 0.0
+        p[surface] = p_surface[surface]
         p[pa.kind == DUMMY] = p[pa.link[pa.kind == DUMMY]]
+        pa.p = p
+        # the gradient acts on the pressure above that of a flat surface's particles
+        # (0, or rho g dx/2 when p = 0 is imposed on the surface itself): eq. 15's sum of
+        # p_i + p_j is not blind to a constant, and that constant is where the surface
+        # lies, not a force
+        p_flat = rho * ph.gravity * 0.5 * ph.dx if ph.free_surface_pressure == "surface" else 0.0
+        p = p - p_flat
         pd = p + offset  # what each particle's pressure is as a neighbour
         # a wall cannot pull: the Neumann extrapolation above the water line gives
         # negative wall pressures that would suck surface particles into the wall
         np.maximum(pd, 0.0, out=pd, where=~self.fluid)
-        pa.p = p
 
         # 6. corrector (eqs. 9, 15)
         gx, gz = op.pressure_gradient(
@@ -320,13 +350,14 @@ class Flume:
             # would cancel the particle's own; we keep that, as it carries the particle's
             # response to its neighbours.)  The renormalised gradients ("corrected",
             # "hybrid") make up for the half support already, so they are left alone.
-            top = self.fluid & surface
-            gcx, gcz = grad_c
-            gnorm = np.hypot(gcx, gcz)
-            use = top & (gnorm > 0.0)
-            safe = np.where(use, gnorm, 1.0)
-            nx = np.where(use, -gcx / safe, 0.0)
-            nz = np.where(use, -gcz / safe, 0.0)
+            if ph.free_surface_pressure == "surface":
+                # p_i is not 0 there: the difference form, which no constant shifts
+                hx, hz = op.pressure_gradient(
+                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, top
+                )
+                gx = np.where(top, hx, gx)
+                gz = np.where(top, hz, gz)
+            nx, nz = n_x, n_z
             g_n = gx * nx + gz * nz
             gx = gx + g_n * nx
             gz = gz + g_n * nz

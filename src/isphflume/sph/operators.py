@@ -304,6 +304,28 @@ def concentration_gradient(ptr, idx, xij, zij, fij, vol, mask):
 
 
 @njit(cache=True, parallel=True)
+def concentration_gradient_over(ptr, idx, xij, zij, fij, vol, mask, include):
+    """:func:`concentration_gradient` over the neighbours j with ``include[j]`` only."""
+    n = ptr.size - 1
+    gx = np.zeros(n)
+    gz = np.zeros(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        cx = 0.0
+        cz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if include[j]:
+                c = vol[j] * fij[k]
+                cx += c * xij[k]
+                cz += c * zij[k]
+        gx[i] = cx
+        gz[i] = cz
+    return gx, gz
+
+
+@njit(cache=True, parallel=True)
 def shifting_displacement(gcx, gcz, fluid, surface_band, coeff, cap):
     """Fickian particle shift dr_i = -D grad C_i (grad C from :func:`concentration_gradient`).
 

@@ -12,9 +12,10 @@ Row i of an interior particle is minus the Laplacian of eq. 19,
 so the matrix is an M-matrix with a positive diagonal.  A dummy neighbour j stands for
 its wall particle link[j], so its coefficient goes to that column (section 4); a dummy
 linked to i itself cancels.  A free-surface particle gets the Dirichlet row
-d_i p_i = 0 (d_i its natural diagonal), and its column is dropped from the other rows
-(its value, zero, moves to the right-hand side), which keeps the matrix symmetric where
-eq. 19 is.
+d_i p_i = d_i p_s,i (d_i its natural diagonal, p_s,i its known pressure: 0, or the
+hydrostatic pressure dx/2 below the surface), and its column is dropped from the other
+rows (its known value moves to the right-hand side), which keeps the matrix symmetric
+where eq. 19 is.
 
 Row w of a wall particle is not eq. 19 but the discrete Neumann condition: its pressure
 extrapolated from its fluid neighbours f (weights W_wf, Adami et al. 2012),
@@ -63,7 +64,7 @@ def _row_counts(ptr, idx, link, kind, unknown, dirichlet):
 
 @njit(cache=True, parallel=True)
 def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichlet, eta2,
-          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, rowptr, cols, vals, rhs):  # fmt: skip
+          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, value, rowptr, cols, vals, rhs):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         r = unknown[i]
@@ -93,7 +94,10 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             if j == i:
                 continue
             diag += c
-            if dirichlet[i] or dirichlet[j]:
+            if dirichlet[i]:
+                continue
+            if dirichlet[j]:
+                shift += c * value[j]  # a known pressure moves to the right-hand side
                 continue
             # several dummies (and the wall particle itself) may fold into one wall
             # column: merge duplicates (a fluid column is never repeated)
@@ -120,7 +124,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             cols[s] = r
             vals[s] = 0.0
         if dirichlet[i]:
-            rhs[r] = 0.0
+            rhs[r] = vals[start] * value[i]
         elif wall_row:
             rhs[r] = scale * shift
         else:
@@ -129,7 +133,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
 
 def assemble(
     nb, vol, link, kind, unknown, dirichlet, eta2, source, offset, accel, rho, h,
-    velocity=None, normal=None, dt=np.inf,
+    velocity=None, normal=None, dt=np.inf, value=None,
 ):  # fmt: skip
     """The PPE matrix A and right-hand side b over the unknowns ``unknown[i] >= 0``.
 
@@ -139,8 +143,11 @@ def assemble(
     accel  : (g - a_w) per particle as (ax, az), m/s^2, for the Neumann rows of walls
     velocity, normal : (u, w) at t^n and the walls' unit normals (into the fluid); with
              them a wall row also removes the flow into the wall over dt (s)
+    value  : per particle, the pressure of a Dirichlet particle (Pa); default 0
     """
     n = nb.ptr.size - 1
+    if value is None:
+        value = np.zeros(n)
     if velocity is None:
         velocity = (np.zeros(n), np.zeros(n))
     if normal is None:
@@ -157,7 +164,7 @@ def assemble(
     d_ref = 40.0 / (7.0 * h * h)  # sum_j c_ij of a full support: 4 pi alpha_D h^2 / h^2
     _fill(nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, nb.wij, vol, link, kind, unknown,
           dirichlet, eta2, offset, accel[0], accel[1], velocity[0], velocity[1], normal[0], normal[1],
-          1.0 / dt, rho, d_ref, rowptr, cols, vals, rhs)  # fmt: skip
+          1.0 / dt, rho, d_ref, value, rowptr, cols, vals, rhs)  # fmt: skip
     a = sp.csr_matrix((n_unknown, n_unknown))
     # int64 indices kept as they are (scipy's constructor would copy them to int32, and
     # the numba solver's loops run faster over int64)
