@@ -28,6 +28,7 @@ OVERRIDES = [
     "output.vtk=false",
     "output.figures=false",
 ]
+SURFACE = "sph.free_surface_pressure=surface"
 
 
 pytestmark = pytest.mark.usefixtures("one_numba_thread")
@@ -97,25 +98,25 @@ def test_free_surface_is_exactly_the_top_row_at_the_first_step(case):
 def test_first_step_pressure_is_hydrostatic(case):
     flume = build(case)
     flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
-    # p = 0 on the surface, dx/2 above the top row: what is left is the PPE's truncated
-    # Laplacian one row down (+16 Pa) and the lattice factor of eq. 15 (1.0105 at
-    # h = 1.3 dx, the slope 1 % off); measured 0.0073
-    assert hydrostatic_error(flume, case) < 0.02
-
-
-def test_pressure_zero_at_the_particles_is_half_a_spacing_low():
-    # the paper's condition, p = 0 at the top row's centres (z = h - dx/2), shifts the
-    # whole profile by rho g dx/2: a relative L2 error of about (dx/2) / rms(h - z)
-    # = 0.01 / 0.173 = 0.058 (measured 0.0505), and p on the top row exactly 0
-    case = load_case("hydrostatic", [*OVERRIDES, "sph.free_surface_pressure=particle"])
-    flume = build(case)
-    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
+    # the paper's condition, p = 0 on the top row's centres (z = h - dx/2), shifts the
+    # whole profile by rho g dx/2: a relative L2 error of about (dx/2) / rms(h - z),
+    # 0.01 / 0.173 = 0.058 (measured 0.0505), and p on the top row exactly 0
     depth = (np.arange(round(DEPTH / DX)) + 0.5) * DX  # h - z of the particle rows
     predicted = (DX / 2) / np.sqrt(np.mean(depth**2))
     assert hydrostatic_error(flume, case) == pytest.approx(predicted, rel=0.2)
     f = flume.fluid
     top = f & np.isclose(flume.particles.z, flume.particles.z[f].max())
     assert np.all(flume.particles.p[top] == 0.0)
+
+
+def test_first_step_pressure_with_p_zero_on_the_surface():
+    # sph.free_surface_pressure = "surface": p = 0 on the surface, dx/2 above the top row.
+    # What is left is the PPE's truncated Laplacian one row down (+16 Pa) and eq. 15's
+    # lattice factor (1.0105 at h = 1.3 dx, the slope 1 % off); measured 0.0073
+    case = load_case("hydrostatic", [*OVERRIDES, SURFACE])
+    flume = build(case)
+    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
+    assert hydrostatic_error(flume, case) < 0.02
 
 
 # ----------------------------------------------------------------------------- the run
@@ -138,12 +139,28 @@ def test_run_completes_without_losing_a_particle(case, summary, history):
     assert np.isfinite(flume.particles.p).all()
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured pressure_error_rel = 0.064 at t = 0.5 s: the paper's p = 0 at the top"
+    " particles' centres, dx/2 below the surface, puts p rho g dx/2 low throughout (0.0505,"
+    " test_first_step_pressure_is_hydrostatic), and eq. 15's lattice factor lets the slope"
+    " settle 1 % short; sph.free_surface_pressure = 'surface' measures 0.0084"
+    " (test_pressure_with_p_zero_on_the_surface_stays_hydrostatic) but blows up a 4-row wet"
+    " dam break at dx = 0.04, so it is not the default",
+)
 def test_pressure_stays_hydrostatic(summary):
+    # a still tank keeps the first-step error (0.0505, the O(dx) surface offset) up to a
+    # small margin: 6 %. (The same solver measures 0.022 at t = 0.5 s at dx = 0.01.)
+    assert summary["pressure_error_rel"] < 0.06
+
+
+def test_pressure_with_p_zero_on_the_surface_stays_hydrostatic(tmp_path):
     # the first step's error (0.0073) plus the slope that eq. 15's lattice factor
-    # (1.0105) lets the pressure settle to: 1 % of rho g over the depth. Measured 0.0082
-    # at t = 0.5 s (0.064 with p = 0 at the particles, sph.free_surface_pressure =
-    # "particle"; 0.022 so at dx = 0.01)
+    # (1.0105) lets the pressure settle to: 1 % of rho g over the depth. Measured 0.0084
+    # at t = 0.5 s, with the largest speed 0.015 m/s
+    summary = run(load_case("hydrostatic", [*OVERRIDES, SURFACE]), tmp_path)
     assert summary["pressure_error_rel"] < 0.02
+    assert np.array(summary["max_speed_history"])[:, 1].max() < 0.1 * np.sqrt(2.0 * G * DX)
 
 
 def test_fluid_stays_still(summary):

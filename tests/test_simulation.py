@@ -172,3 +172,19 @@ def test_a_particle_pushed_through_the_bed_is_put_back_and_counted():
     assert pa.w[i] >= 0.0
     assert flume.wall_corrections >= 1
     assert flume.wall_corrections_total == flume.wall_corrections
+
+
+def test_a_particle_out_of_the_tank_is_named_with_its_position():
+    from isphflume.simulation import check_state
+
+    case = load_case("hydrostatic", ["resolution.dx=0.05", "tank.length=0.4", "tank.height=0.4",
+                                     "tank.water_depth=0.3"])  # fmt: skip
+    flume = build(case)
+    assert check_state(flume, case, 1e-3) is None
+    i = int(np.flatnonzero(flume.fluid)[3])
+    flume.particles.z[i] = 12.0
+    message = check_state(flume, case, 1e-3)
+    assert (
+        message
+        == f"1 fluid particles left the tank (first: #{i} at x = {flume.particles.x[i]:.4g} m, z = 12 m)"
+    )

@@ -136,10 +136,11 @@ class SPH(_Section):
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
     )
     free_surface_pressure: Literal["particle", "surface"] = Field(
-        "surface",
+        "particle",
         description="where the PPE's p = 0 holds: at the free-surface particles' centres"
-        " (particle, the paper), or on the surface dx/2 beyond them, which gives those"
-        " particles rho g (dx/2) n_z (surface)",
+        " (particle, the paper: every pressure comes out rho g dx/2 low), or on the surface"
+        " dx/2 beyond them, which gives those particles rho g (dx/2) n_z (surface: still"
+        " water's pressure within 1 %, but a 4-row wet dam break at dx = 0.04 blows up)",
     )
     surface_pressure_gradient: Literal["mirrored", "kernel", "interpolated"] = Field(
         "mirrored",

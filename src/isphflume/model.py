@@ -13,8 +13,10 @@ in this order:
 4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
                 density-invariant relaxation term when on
 5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
-6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15); on free-surface
-                particles the normal part of grad p doubled (the mirrored half support)
+6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15), each particle's sum
+                measured from its surface's pressure; on free-surface particles the
+                normal part of grad p doubled (the mirrored half support); splashes
+                (drops of < 6 fluid neighbours) feel no pressure
 7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}), plus the
                 Fickian shift (Lind et al. 2012) beyond a support from the surface
                 when on; the paddle moves to its
@@ -70,7 +72,7 @@ class Physics:
     shifting: float = 0.5
     position_update: str = "trapezoid"
     surface_pressure_gradient: str = "mirrored"
-    free_surface_pressure: str = "surface"
+    free_surface_pressure: str = "particle"
     free_surface_direct: float = 1.5
 
     @property
@@ -220,7 +222,8 @@ class Flume:
             ph.free_surface_scan, grad_c, ph.free_surface_direct,
         )  # fmt: skip
         # a splash: a fluid particle with few fluid neighbours carries no pressure
-        surface |= self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, self.fluid) < 6)
+        splash = self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, self.fluid) < 6)
+        surface |= splash
         wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, 0.5 * ph.dx)
         surface |= (pa.kind == WALL) & ~wet
         pa.free_surface = surface
@@ -305,21 +308,26 @@ class Flume:
         p[surface] = p_surface[surface]
         p[pa.kind == DUMMY] = p[pa.link[pa.kind == DUMMY]]
         pa.p = p
-        # the gradient acts on the pressure above that of a flat surface's particles
-        # (0, or rho g dx/2 when p = 0 is imposed on the surface itself): eq. 15's sum of
-        # p_i + p_j is not blind to a constant, and that constant is where the surface
-        # lies, not a force
-        p_flat = rho * ph.gravity * 0.5 * ph.dx if ph.free_surface_pressure == "surface" else 0.0
-        p = p - p_flat
         pd = p + offset  # what each particle's pressure is as a neighbour
-        # a wall cannot pull: the Neumann extrapolation above the water line gives
-        # negative wall pressures that would suck surface particles into the wall
-        np.maximum(pd, 0.0, out=pd, where=~self.fluid)
+        # eq. 15's sum of p_i + p_j is not blind to a constant, and near the surface that
+        # constant is not small against the pressures: each particle measures its sum
+        # from the nearby surface's own value p_s (the Shepard average over its surface
+        # neighbours; 0 without any), so that moving p = 0 from the surface particles to
+        # the surface moves where p is zero, not the force
+        p_ref = np.zeros(pa.n)
+        if ph.free_surface_pressure == "surface":
+            p_ref, _, near = op.shepard_average(
+                nb.ptr, nb.idx, nb.wij, p_surface, p_surface, top, self.fluid
+            )
+            p_ref[~near] = 0.0
+        wall_floor = ~self.fluid  # a wall cannot pull: the Neumann extrapolation above
+        # the water line gives negative wall pressures that would suck fluid into the wall
 
         # 6. corrector (eqs. 9, 15)
-        gx, gz = op.pressure_gradient(
+        gx, gz = op.pressure_gradient_gauged(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd,
             ph.gradient != "difference" and ph.gradient != "corrected", self.fluid,
+            p_ref, wall_floor,
         )  # fmt: skip
         if ph.gradient in ("corrected", "hybrid"):
             # hybrid: the renormalised form on the surface layer and the one below it (whose
@@ -332,9 +340,10 @@ class Flume:
             if ph.gradient == "hybrid":
                 # eq. 15 inside; at the free surface, where eq. 15 sees half a support and
                 # lets the surface layer fall at ~g/2, the renormalised difference form
-                hx, hz = op.pressure_gradient(
-                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, band
-                )
+                hx, hz = op.pressure_gradient_gauged(
+                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, band,
+                    p_ref, wall_floor,
+                )  # fmt: skip
                 gx = np.where(band, hx, gx)
                 gz = np.where(band, hz, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
@@ -352,9 +361,10 @@ class Flume:
             # "hybrid") make up for the half support already, so they are left alone.
             if ph.free_surface_pressure == "surface":
                 # p_i is not 0 there: the difference form, which no constant shifts
-                hx, hz = op.pressure_gradient(
-                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, top
-                )
+                hx, hz = op.pressure_gradient_gauged(
+                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, top,
+                    p_ref, wall_floor,
+                )  # fmt: skip
                 gx = np.where(top, hx, gx)
                 gz = np.where(top, hz, gz)
             nx, nz = n_x, n_z
@@ -371,6 +381,12 @@ class Flume:
             )
             gx = np.where(ok, sx, gx)
             gz = np.where(ok, sz, gz)
+        # a splash, a particle with fewer than 6 fluid neighbours, is a drop in air: no
+        # pressure acts on it (its p = 0 on every side); its neighbours' pressures, read
+        # across a support it mostly lacks, shot such drops out of the dam-break tank
+        # (3 runs in 7 at dx = 0.04 when the jet hit the far wall; 1 in 7 without them)
+        gx[splash] = 0.0
+        gz[splash] = 0.0
         f = self.fluid
         pa.u[f] = us[f] - dt / rho * gx[f]
         pa.w[f] = ws[f] - dt / rho * gz[f]

@@ -116,6 +116,38 @@ def pressure_gradient(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid):
 
 
 @njit(cache=True, parallel=True)
+def pressure_gradient_gauged(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid, p_ref, floor):
+    """:func:`pressure_gradient` of the pressure above a per-particle reference: for
+    particle i every pressure in its sum, its own and its neighbours', is taken less
+    p_ref[i] (eq. 15 is not blind to a constant), and a neighbour j with ``floor[j]``
+    (a wall: it cannot pull) counts as at least 0 after that.  With p_ref = 0 this is
+    :func:`pressure_gradient` with pd clipped at 0 on ``floor``."""
+    n = ptr.size - 1
+    gx = np.zeros(n)
+    gz = np.zeros(n)
+    for i in prange(n):
+        if not fluid[i]:
+            continue
+        pi = p[i] - p_ref[i]
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            q = pd[j] - p_ref[i]
+            if floor[j] and q < 0.0:
+                q = 0.0
+            if symmetric:
+                c = vol[j] * (pi + q) * fij[k]
+            else:
+                c = vol[j] * (q - pi) * fij[k]
+            sx += c * xij[k]
+            sz += c * zij[k]
+        gx[i] = sx
+        gz[i] = sz
+    return gx, gz
+
+
+@njit(cache=True, parallel=True)
 def viscous_acceleration(ptr, idx, xij, zij, rij2, fij, vol, u, w, link, nu, eta2, fluid, skip):
     """nu lap u_i = sum_j m_j 16 nu/(rho_i + rho_j) (u_ij . r_ij)/(r_ij^2 + eta^2) grad_i W_ij.
 
