@@ -324,11 +324,17 @@ class Flume:
         # the water line gives negative wall pressures that would suck fluid into the wall
 
         # 6. corrector (eqs. 9, 15)
-        gx, gz = op.pressure_gradient_gauged(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd,
-            ph.gradient != "difference" and ph.gradient != "corrected", self.fluid,
-            p_ref, wall_floor,
-        )  # fmt: skip
+        def gradient(symmetric: bool, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return op.pressure_gradient_gauged(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, symmetric, mask,
+                p_ref, wall_floor,
+            )  # fmt: skip
+
+        def difference_form_on(mask, gx, gz):
+            hx, hz = gradient(False, mask)
+            return np.where(mask, hx, gx), np.where(mask, hz, gz)
+
+        gx, gz = gradient(ph.gradient not in ("difference", "corrected"), self.fluid)
         if ph.gradient in ("corrected", "hybrid"):
             # hybrid: the renormalised form on the surface layer and the one below it (whose
             # supports the surface truncates), eq. 15 in the bulk
@@ -340,12 +346,7 @@ class Flume:
             if ph.gradient == "hybrid":
                 # eq. 15 inside; at the free surface, where eq. 15 sees half a support and
                 # lets the surface layer fall at ~g/2, the renormalised difference form
-                hx, hz = op.pressure_gradient_gauged(
-                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, band,
-                    p_ref, wall_floor,
-                )  # fmt: skip
-                gx = np.where(band, hx, gx)
-                gz = np.where(band, hz, gz)
+                gx, gz = difference_form_on(band, gx, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
         if ph.surface_pressure_gradient == "mirrored" and ph.gradient in (
             "symmetric",
@@ -361,12 +362,7 @@ class Flume:
             # "hybrid") make up for the half support already, so they are left alone.
             if ph.free_surface_pressure == "surface":
                 # p_i is not 0 there: the difference form, which no constant shifts
-                hx, hz = op.pressure_gradient_gauged(
-                    nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, False, top,
-                    p_ref, wall_floor,
-                )  # fmt: skip
-                gx = np.where(top, hx, gx)
-                gz = np.where(top, hz, gz)
+                gx, gz = difference_form_on(top, gx, gz)
             nx, nz = n_x, n_z
             g_n = gx * nx + gz * nz
             gx = gx + g_n * nx

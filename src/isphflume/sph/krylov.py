@@ -211,16 +211,20 @@ class Jacobi:
         return out
 
 
+def _start(a: CSR, b: np.ndarray, x0: np.ndarray, rtol: float):
+    """The first iterate (a copy of x0), its residual and the absolute tolerance."""
+    x = x0.astype(np.float64, copy=True)
+    r = np.empty_like(b)
+    residual(a.indptr, a.indices, a.data, x, b, r)
+    return x, r, rtol * np.sqrt(dot(b, b))
+
+
 def bicgstab(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
     """Preconditioned BiCGSTAB (van der Vorst 1992) for A x = b from x0.
 
     Stops when |b - A x| <= rtol |b|.  Returns (x, iterations, converged).
     """
-    bnorm = np.sqrt(dot(b, b))
-    tol = rtol * bnorm
-    x = x0.astype(np.float64, copy=True)
-    r = np.empty_like(b)
-    residual(a.indptr, a.indices, a.data, x, b, r)
+    x, r, tol = _start(a, b, x0, rtol)
     if np.sqrt(dot(r, r)) <= tol:
         return x, 0, True
     r_hat = r.copy()
@@ -257,11 +261,7 @@ def bicgstab(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int
 
 def cg(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
     """Preconditioned conjugate gradients (symmetric A and M).  As :func:`bicgstab`."""
-    bnorm = np.sqrt(dot(b, b))
-    tol = rtol * bnorm
-    x = x0.astype(np.float64, copy=True)
-    r = np.empty_like(b)
-    residual(a.indptr, a.indices, a.data, x, b, r)
+    x, r, tol = _start(a, b, x0, rtol)
     if np.sqrt(dot(r, r)) <= tol:
         return x, 0, True
     z = m.apply(r)

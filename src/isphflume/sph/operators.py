@@ -85,37 +85,6 @@ def projection_source(ptr, idx, xij, zij, fij, vol, us, ws, fluid):
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid):
-    """grad p_i on fluid particles, Pa/m.
-
-    symmetric: rho_i sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij (eq. 15)
-               = sum_j V_j (p_i + p_j) grad_i W_ij for a constant density;
-    otherwise: sum_j V_j (p_j - p_i) grad_i W_ij (exact for a linear field in the
-               interior, no zeroth-order error at the free surface).
-    ``pd[j]`` is the pressure a neighbour j carries (a dummy's is its wall's, see model).
-    """
-    n = ptr.size - 1
-    gx = np.zeros(n)
-    gz = np.zeros(n)
-    for i in prange(n):
-        if not fluid[i]:
-            continue
-        sx = 0.0
-        sz = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            if symmetric:
-                c = vol[j] * (p[i] + pd[j]) * fij[k]
-            else:
-                c = vol[j] * (pd[j] - p[i]) * fij[k]
-            sx += c * xij[k]
-            sz += c * zij[k]
-        gx[i] = sx
-        gz[i] = sz
-    return gx, gz
-
-
-@njit(cache=True, parallel=True)
 def pressure_gradient_gauged(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid, p_ref, floor):
     """:func:`pressure_gradient` of the pressure above a per-particle reference: for
     particle i every pressure in its sum, its own and its neighbours', is taken less
@@ -145,6 +114,21 @@ def pressure_gradient_gauged(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, flu
         gx[i] = sx
         gz[i] = sz
     return gx, gz
+
+
+def pressure_gradient(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid):
+    """grad p_i on fluid particles, Pa/m.
+
+    symmetric: rho_i sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij (eq. 15)
+               = sum_j V_j (p_i + p_j) grad_i W_ij for a constant density;
+    otherwise: sum_j V_j (p_j - p_i) grad_i W_ij (exact for a linear field in the
+               interior, no zeroth-order error at the free surface).
+    ``pd[j]`` is the pressure a neighbour j carries (a dummy's is its wall's, see model).
+    """
+    n = ptr.size - 1
+    return pressure_gradient_gauged(
+        ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid, np.zeros(n), np.zeros(n, np.bool_)
+    )
 
 
 @njit(cache=True, parallel=True)
@@ -315,29 +299,9 @@ def gradient_correction(ptr, idx, xij, zij, fij, vol, fluid):
 
 
 @njit(cache=True, parallel=True)
-def concentration_gradient(ptr, idx, xij, zij, fij, vol, mask):
-    """grad C_i = sum_j V_j grad_i W_ij on ``mask`` (1/m): zero inside a uniform
-    support, pointing into the fluid where the support is truncated."""
-    n = ptr.size - 1
-    gx = np.zeros(n)
-    gz = np.zeros(n)
-    for i in prange(n):
-        if not mask[i]:
-            continue
-        cx = 0.0
-        cz = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            c = vol[idx[k]] * fij[k]
-            cx += c * xij[k]
-            cz += c * zij[k]
-        gx[i] = cx
-        gz[i] = cz
-    return gx, gz
-
-
-@njit(cache=True, parallel=True)
 def concentration_gradient_over(ptr, idx, xij, zij, fij, vol, mask, include):
-    """:func:`concentration_gradient` over the neighbours j with ``include[j]`` only."""
+    """grad C_i = sum_j V_j grad_i W_ij over the neighbours j with ``include[j]``, on
+    ``mask`` (1/m)."""
     n = ptr.size - 1
     gx = np.zeros(n)
     gz = np.zeros(n)
@@ -355,6 +319,13 @@ def concentration_gradient_over(ptr, idx, xij, zij, fij, vol, mask, include):
         gx[i] = cx
         gz[i] = cz
     return gx, gz
+
+
+def concentration_gradient(ptr, idx, xij, zij, fij, vol, mask):
+    """grad C_i = sum_j V_j grad_i W_ij on ``mask`` (1/m): zero inside a uniform
+    support, pointing into the fluid where the support is truncated."""
+    include = np.ones(ptr.size - 1, dtype=np.bool_)
+    return concentration_gradient_over(ptr, idx, xij, zij, fij, vol, mask, include)
 
 
 @njit(cache=True, parallel=True)
