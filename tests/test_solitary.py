@@ -84,3 +84,11 @@ def test_celerity_stops_where_the_end_wall_starts():
     assert measured["celerity"] == pytest.approx(1.5, rel=1e-9)
     limit = length - 2.0 * depth / probe.wave.alpha
     assert measured["end_wall_reached"] == pytest.approx(t[x > limit][0])
+
+    # and without the cutoff the whole track, the reflected crest too, enters the fit
+    off = load_case("solitary", ["resolution.dx=0.04", "measure.reflection_cutoff=false"])
+    probe_off = SolitaryProbe(off, build(off))
+    probe_off.rows = probe.rows
+    measured_off = probe_off.summary()["measured"]
+    assert "end_wall_reached" not in measured_off
+    assert measured_off["celerity"] < 1.4

@@ -217,7 +217,9 @@ class Measure(_Section):
         " not before this time, s",
     )
     reflection_cutoff: bool = Field(
-        True, description="stop gauge records when the wave reflected at the far wall returns"
+        True,
+        description="end the crest's celerity fit and height-since-formation series when the"
+        " crest first comes within two half-widths (h/alpha) of the far wall",
     )
 
     @field_validator("gauges", "snapshot_times", "profile_stations")

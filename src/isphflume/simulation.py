@@ -698,7 +698,7 @@ class SolitaryProbe:
             # crest found is the reflected wave's)
             formed = (t >= paddle.duration) & (xc > 5.0 * self.depth) & np.isfinite(xc)
             near_end = formed & (xc > self.length - 2.0 * self.depth / max(wave.alpha, 1e-6))
-            if near_end.any():
+            if self.case.measure.reflection_cutoff and near_end.any():
                 t_end_free = float(t[near_end][0])
                 formed &= t < t_end_free
                 measured["end_wall_reached"] = t_end_free
