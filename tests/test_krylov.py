@@ -114,3 +114,20 @@ def test_the_zero_start_sweep_is_the_forward_sweep_from_zero():
     # and a sweep reduces the error of a diagonally dominant system
     exact = spla.spsolve(a.tocsc(), b)
     assert np.linalg.norm(x - exact) < np.linalg.norm(exact)
+
+
+def test_a_breakdown_is_reported_not_raised():
+    # r_hat . v = 0 on the first step: a rotation with a zero diagonal (Jacobi gives 0)
+    a = sp.csr_matrix(np.array([[0.0, 1.0], [-1.0, 0.0]]))
+    m = krylov.CSR.of(a)
+    b = np.array([1.0, 0.0])
+    _, _, ok = krylov.bicgstab(m, b, np.zeros(2), krylov.Jacobi(m.diagonal_inverse()), 1e-8, 10)
+    assert not ok
+
+
+def test_a_zero_right_hand_side_gives_zero():
+    a = poisson(10)
+    m = krylov.CSR.of(a)
+    for solve in (krylov.bicgstab, krylov.cg):
+        x, iterations, ok = solve(m, np.zeros(100), np.ones(100), vcycle(a), 1e-8, 10)
+        assert ok and iterations == 0 and not x.any()

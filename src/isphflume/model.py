@@ -5,9 +5,9 @@ in this order:
 
 1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
 2. surface      div r + cone scan (+ div r < 1.5 directly) on fluid (sph.freesurface);
-                its outward normal; p there: rho g (dx/2) n_z, the hydrostatic pressure
-                half a spacing below the surface (or 0, the paper's); splashes and dry
-                walls -> p = 0
+                its outward normal; p there: 0, the paper's (or, with
+                sph.free_surface_pressure = "surface", rho g (dx/2) n_z, the hydrostatic
+                pressure half a spacing below the surface); splashes and dry walls -> p = 0
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
 4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
@@ -245,7 +245,8 @@ class Flume:
         if ph.free_surface_pressure == "surface":
             # the surface lies about dx/2 beyond a surface particle's centre, along n: the
             # particle's pressure is the hydrostatic rho g (dx/2) n_z, not 0
-            p_surface[top] = rho * ph.gravity * 0.5 * ph.dx * np.maximum(n_z[top], 0.0)
+            held = top & ~splash  # a splash keeps p = 0
+            p_surface[held] = rho * ph.gravity * 0.5 * ph.dx * np.maximum(n_z[held], 0.0)
 
         # 3. predictor (eq. 6): viscous (eq. 18) and gravity on fluid; walls prescribed
         u_n, w_n = pa.u.copy(), pa.w.copy()

@@ -166,10 +166,13 @@ class CSR:
 
 class VCycle:
     """One V-cycle of a pyamg hierarchy (``levels`` with A, P, R) as a preconditioner;
-    the finest level's matrix is replaced by the one being solved on each call."""
+    the finest level's matrix is replaced by the one being solved on each call (with a
+    single level, at most 200 unknowns, the cycle is the dense solve of the matrix it was
+    built from)."""
 
     def __init__(self, levels, sweeps: int = 1) -> None:
-        self.sweeps = sweeps  # Gauss-Seidel sweep pairs (forward, backward) per smoothing
+        # pre- and post-smoothing each make 2 sweeps - 1 alternating Gauss-Seidel sweeps
+        self.sweeps = sweeps
         self.A = [CSR.of(lv.A) for lv in levels]
         self.P = [CSR.of(lv.P) for lv in levels[:-1]]
         self.R = [CSR.of(lv.R) for lv in levels[:-1]]
@@ -212,8 +215,12 @@ class Jacobi:
 
 
 def _start(a: CSR, b: np.ndarray, x0: np.ndarray, rtol: float):
-    """The first iterate (a copy of x0), its residual and the absolute tolerance."""
+    """The first iterate (a copy of x0, or 0 when b = 0), its residual and the absolute
+    tolerance."""
+    b = np.asarray(b, dtype=np.float64)
     x = x0.astype(np.float64, copy=True)
+    if not b.any():
+        x[:] = 0.0  # the solution of A x = 0 (any tolerance relative to |b| = 0 fails)
     r = np.empty_like(b)
     residual(a.indptr, a.indices, a.data, x, b, r)
     return x, r, rtol * np.sqrt(dot(b, b))
@@ -241,7 +248,10 @@ def bicgstab(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int
         _axpby(1.0, r, beta, p, p)  # p = r + beta (p - omega v)
         p_hat = m.apply(p)
         a.matvec(p_hat, v)
-        alpha = rho_new / dot(r_hat, v)
+        rv = dot(r_hat, v)
+        if rv == 0.0:
+            return x, it, False  # breakdown
+        alpha = rho_new / rv
         _axpby(1.0, r, -alpha, v, r)  # s, kept in r
         if np.sqrt(dot(r, r)) <= tol:
             _axpby(1.0, x, alpha, p_hat, x)
@@ -280,6 +290,8 @@ def cg(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
             return x, it, True
         z = m.apply(r)
         rz_new = dot(r, z)
+        if rz == 0.0:
+            return x, it, False  # breakdown (an indefinite preconditioner)
         _axpby(1.0, z, rz_new / rz, p, p)
         rz = rz_new
     return x, maxiter, False

@@ -193,7 +193,7 @@ class PressureSolver:
     method: "cg" (symmetric matrices) or "bicgstab"; preconditioner: "jacobi" or "amg"
     (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in numba).  The
     hierarchy is kept from step to step, its finest level smoothing with each new
-    matrix, and rebuilt when it has aged: when a solve needs more than
+    matrix (when it has coarser levels), and rebuilt when it has aged: when a solve needs more than
     ``rebuild_iterations`` iterations and more than 1.5 times as many as the first solve
     after the last build.
     """
