@@ -188,8 +188,9 @@ def test_resume_takes_no_case_and_a_completed_run_is_left_alone(solitary_referen
 
 def test_blow_up_keeps_the_last_good_checkpoint(tmp_path):
     # eq. 20 with coefficients of 1 (4 and 10 times the defaults), dt up to 0.05 s and no
-    # particle shifting: the surge blows up when it hits the far wall (measured: 'step 92,
-    # t = 0.74423 s: time step 3.64e-08 s fell below time.dt_min = 1e-07 s')
+    # particle shifting: the surge blows up (measured: 'step 269, t = 1.0216 s: 1 fluid
+    # particles left the tank (first: #38 at x = 0.3662 m, z = 12.02 m)'; at other commits
+    # 'time step ... fell below time.dt_min', the blow-up being chaotic)
     case = load_case(
         "dambreak",
         [
@@ -210,7 +211,8 @@ def test_blow_up_keeps_the_last_good_checkpoint(tmp_path):
     assert summary["status"] == "failed"
     assert summary["reason"] == str(info.value)
     assert summary["reason"].startswith("step ")
-    assert "fell below time.dt_min" in summary["reason"]  # says what failed
+    # says what failed: the particle and where, or the time step
+    assert "left the tank (first: #" in summary["reason"] or "time.dt_min" in summary["reason"]
     state = ckpt.load_checkpoint(tmp_path)  # readable, and from before the blow-up
     assert state["flume"]["time"] == summary["last_checkpoint_time"]
     assert state["flume"]["time"] < summary["time"]

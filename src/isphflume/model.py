@@ -15,8 +15,9 @@ in this order:
 5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15), each particle's sum
                 measured from its surface's pressure; on free-surface particles the
-                normal part of grad p doubled (the mirrored half support); splashes
-                (drops of < 6 fluid neighbours) feel no pressure
+                normal part of grad p doubled (the mirrored half support); interior
+                particles with a truncated support leave their own p out of eq. 15;
+                splashes (drops of < 6 fluid neighbours) feel no pressure
 7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}), plus the
                 Fickian shift (Lind et al. 2012) beyond a support from the surface
                 when on; the paddle moves to its
@@ -336,6 +337,17 @@ class Flume:
             return np.where(mask, hx, gx), np.where(mask, hz, gz)
 
         gx, gz = gradient(ph.gradient not in ("difference", "corrected"), self.fluid)
+        if ph.surface_pressure_gradient == "mirrored" and ph.gradient == "symmetric":
+            # a particle the cone scan keeps interior although its support is truncated
+            # (div r below the free-surface threshold) leaves its own pressure out of
+            # eq. 15: sum_j V_j p_j grad W_ij, the symmetric and difference forms averaged.
+            # Eq. 15's own term, 2 p_i grad C_i, has no counterpart in the PPE's stencil,
+            # and made such a particle's pressure flip sign and grow 1.5 times a step (a
+            # wet-bed dam break at dx = 0.01 blew up so at t = 0.17 s)
+            rim = self.fluid & ~surface & (pa.div_r < ph.free_surface_threshold)
+            hx, hz = gradient(False, rim)
+            gx = np.where(rim, 0.5 * (gx + hx), gx)
+            gz = np.where(rim, 0.5 * (gz + hz), gz)
         if ph.gradient in ("corrected", "hybrid"):
             # hybrid: the renormalised form on the surface layer and the one below it (whose
             # supports the surface truncates), eq. 15 in the bulk
