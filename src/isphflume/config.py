@@ -142,6 +142,14 @@ class SPH(_Section):
         " dx/2 beyond them, which gives those particles rho g (dx/2) n_z (surface: still"
         " water's pressure within 1 %, but a 4-row wet dam break at dx = 0.04 blows up)",
     )
+    rim_pressure: Literal["own", "neighbours"] = Field(
+        "own",
+        description="eq. 15 on a particle kept interior although its support is truncated"
+        " (div r below free_surface_threshold): with its own pressure (own, the paper), or"
+        " with its neighbours' only (neighbours: the wet-bed dam break at dx = 0.01 and eps"
+        " >= 0.5 at dx = 0.02 run, but the solitary wave at dx = 0.008 takes 15 % more"
+        " steps and its profile error grows from 0.057 to 0.071 H at 3 s)",
+    )
     surface_pressure_gradient: Literal["mirrored", "kernel", "interpolated"] = Field(
         "mirrored",
         description="on free-surface particles: the SPH gradient with its normal part"

@@ -15,9 +15,10 @@ in this order:
 5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15), each particle's sum
                 measured from its surface's pressure; on free-surface particles the
-                normal part of grad p doubled (the mirrored half support); interior
-                particles with a truncated support leave their own p out of eq. 15;
-                splashes (drops of < 6 fluid neighbours) feel no pressure
+                normal part of grad p doubled (the mirrored half support); with
+                sph.rim_pressure = "neighbours", interior particles with a truncated
+                support leave their own p out of eq. 15; splashes (drops of < 6 fluid
+                neighbours) feel no pressure
 7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}), plus the
                 Fickian shift (Lind et al. 2012) beyond a support from the surface
                 when on; the paddle moves to its
@@ -74,6 +75,7 @@ class Physics:
     position_update: str = "trapezoid"
     surface_pressure_gradient: str = "mirrored"
     free_surface_pressure: str = "particle"
+    rim_pressure: str = "own"
     free_surface_direct: float = 1.5
 
     @property
@@ -100,6 +102,7 @@ class Physics:
             position_update=s.position_update,
             surface_pressure_gradient=s.surface_pressure_gradient,
             free_surface_pressure=s.free_surface_pressure,
+            rim_pressure=s.rim_pressure,
             free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
         )
 
@@ -337,7 +340,7 @@ class Flume:
             return np.where(mask, hx, gx), np.where(mask, hz, gz)
 
         gx, gz = gradient(ph.gradient not in ("difference", "corrected"), self.fluid)
-        if ph.surface_pressure_gradient == "mirrored" and ph.gradient == "symmetric":
+        if ph.rim_pressure == "neighbours" and ph.gradient == "symmetric":
             # a particle the cone scan keeps interior although its support is truncated
             # (div r below the free-surface threshold) leaves its own pressure out of
             # eq. 15: sum_j V_j p_j grad W_ij, the symmetric and difference forms averaged.
