@@ -88,7 +88,16 @@ def test_velocity_gradient_is_two_gradients_in_one_pass(patch):
     got = op.velocity_gradient(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, patch.vol, u, w, patch.active
     )
-    want = (*_grad(patch, u), *_grad(patch, w))
+    # the difference form summed pair by pair with numpy, particle i = pair owner
+    i = np.repeat(np.arange(u.size), np.diff(nb.ptr))
+    j = nb.idx
+    want = []
+    for a in (u, w):
+        c = patch.vol[j] * (a[j] - a[i]) * nb.fij
+        for r in (nb.xij, nb.zij):
+            g = np.zeros(u.size)
+            np.add.at(g, i, c * r)
+            want.append(np.where(patch.active, g, 0.0))
     for g, e in zip(got, want, strict=True):
         np.testing.assert_allclose(g, e, rtol=1e-12, atol=1e-9)
 

@@ -152,8 +152,11 @@ class Flume:
             if w.any()
             else (-np.inf, np.inf, -np.inf)
         )
+        # dummies and the wall particle each stands for
+        self.dummy = np.flatnonzero(pa.kind == DUMMY)
+        self.dummy_wall = pa.link[self.dummy]
         # wall normals (into the fluid): from each wall particle's dummies towards it
-        d = np.flatnonzero(pa.kind == DUMMY)
+        d = self.dummy
         nx = np.zeros(pa.n)
         nz = np.zeros(pa.n)
         np.add.at(nx, pa.link[d], pa.x[pa.link[d]] - pa.x[d])
@@ -236,7 +239,7 @@ class Flume:
         # fluid and the wet boundary only: a dry wall above the water line (and its
         # dummies) would tilt n away from the wall at a corner
         dry = (pa.kind == WALL) & ~wet
-        dry[pa.kind == DUMMY] = dry[pa.link[pa.kind == DUMMY]]
+        dry[self.dummy] = dry[self.dummy_wall]
         gcx, gcz = op.concentration_gradient_over(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, top, ~dry
         )
@@ -292,8 +295,7 @@ class Flume:
         offset = np.zeros(pa.n)
         if ph.dummy_pressure == "hydrostatic":
             # p_dummy = p_wall + rho (g - a_wall) . (r_dummy - r_wall)
-            d = np.flatnonzero(pa.kind == DUMMY)
-            w_ = pa.link[d]
+            d, w_ = self.dummy, self.dummy_wall
             offset[d] = rho * (
                 accel_x[d] * (pa.x[d] - pa.x[w_]) + accel_z[d] * (pa.z[d] - pa.z[w_])
             )
@@ -311,7 +313,7 @@ class Flume:
         p = np.zeros(pa.n)
         p[self.active] = p_act
         p[surface] = p_surface[surface]
-        p[pa.kind == DUMMY] = p[pa.link[pa.kind == DUMMY]]
+        p[self.dummy] = p[self.dummy_wall]
         pa.p = p
         pd = p + offset  # what each particle's pressure is as a neighbour
         # eq. 15's sum of p_i + p_j is not blind to a constant, and near the surface that
@@ -379,10 +381,9 @@ class Flume:
             if ph.free_surface_pressure == "surface":
                 # p_i is not 0 there: the difference form, which no constant shifts
                 gx, gz = difference_form_on(top, gx, gz)
-            nx, nz = n_x, n_z
-            g_n = gx * nx + gz * nz
-            gx = gx + g_n * nx
-            gz = gz + g_n * nz
+            g_n = gx * n_x + gz * n_z
+            gx = gx + g_n * n_x
+            gz = gz + g_n * n_z
         if ph.surface_pressure_gradient == "interpolated":
             # a free-surface particle sees half a kernel support: eq. 15 there gives about
             # half the pressure gradient that holds it up (still water's top row falls at

@@ -181,30 +181,9 @@ def laplacian(ptr, idx, xij, zij, rij2, fij, vol, p, link, eta2, active):
 
 
 @njit(cache=True, parallel=True)
-def gradient_difference(ptr, idx, xij, zij, fij, vol, a, active):
-    """grad a_i = sum_j V_j (a_j - a_i) grad_i W_ij (a consistent SPH gradient), for tests."""
-    n = ptr.size - 1
-    gx = np.zeros(n)
-    gz = np.zeros(n)
-    for i in prange(n):
-        if not active[i]:
-            continue
-        sx = 0.0
-        sz = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            c = vol[j] * (a[j] - a[i]) * fij[k]
-            sx += c * xij[k]
-            sz += c * zij[k]
-        gx[i] = sx
-        gz[i] = sz
-    return gx, gz
-
-
-@njit(cache=True, parallel=True)
 def velocity_gradient(ptr, idx, xij, zij, fij, vol, u, w, active):
-    """grad u_i and grad w_i as :func:`gradient_difference`, in one pass (1/s):
-    (du/dx, du/dz, dw/dx, dw/dz)."""
+    """grad u_i and grad w_i in the difference form of :func:`gradient_difference`, in
+    one pass (1/s): (du/dx, du/dz, dw/dx, dw/dz)."""
     n = ptr.size - 1
     ux = np.zeros(n)
     uz = np.zeros(n)
@@ -230,6 +209,13 @@ def velocity_gradient(ptr, idx, xij, zij, fij, vol, u, w, active):
         wx[i] = swx
         wz[i] = swz
     return ux, uz, wx, wz
+
+
+def gradient_difference(ptr, idx, xij, zij, fij, vol, a, active):
+    """grad a_i = sum_j V_j (a_j - a_i) grad_i W_ij (a consistent SPH gradient), for tests:
+    the first half of :func:`velocity_gradient`."""
+    gx, gz, _, _ = velocity_gradient(ptr, idx, xij, zij, fij, vol, a, a, active)
+    return gx, gz
 
 
 @njit(cache=True, parallel=True)
