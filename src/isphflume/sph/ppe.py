@@ -204,7 +204,6 @@ class PressureSolver:
     maxiter: int = 500
     rebuild_iterations: int = 12
     _ml: object = field(default=None, repr=False)
-    _ml_size: int = field(default=-1, repr=False)
     _ml_matrix: object = field(default=None, repr=False)  # what _ml was built from
     _fresh: int = field(default=-1, repr=False)  # iterations of the first solve after a build
     builds: int = 0
@@ -227,7 +226,7 @@ class PressureSolver:
         return iterations > limit
 
     def _amg(self, a: sp.csr_matrix, force: bool):
-        if force or self._ml is None or self._ml_size != a.shape[0]:
+        if force or self._ml is None or self._ml.size != a.shape[0]:
             import pyamg
 
             a = a.copy()
@@ -242,7 +241,6 @@ class PressureSolver:
             finally:
                 np.random.set_state(state)
             self._ml = krylov.VCycle(ml.levels)  # pyamg builds, numba applies
-            self._ml_size = a.shape[0]
             self._ml_matrix = a
             self._fresh = -1
             self.builds += 1
