@@ -28,7 +28,7 @@ OVERRIDES = [
     "output.vtk=false",
     "output.figures=false",
 ]
-SURFACE = "sph.free_surface_pressure=surface"
+PAPER_SURFACE = "sph.free_surface_pressure=particle"
 
 
 pytestmark = pytest.mark.usefixtures("one_numba_thread")
@@ -96,27 +96,31 @@ def test_free_surface_is_exactly_the_top_row_at_the_first_step(case):
 
 
 def test_first_step_pressure_is_hydrostatic(case):
+    # p = 0 on the surface, dx/2 above the top row's centres: the top row's pressure is
+    # the PPE's unknown, extrapolated from the rows below, and should be rho g dx/2 = 98 Pa
+    # (measured 105-106 Pa); the whole profile's relative L2 error measured 0.0117
     flume = build(case)
     flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
+    assert hydrostatic_error(flume, case) < 0.02
+    f = flume.fluid
+    top = f & np.isclose(flume.particles.z, flume.particles.z[f].max())
+    rho_g_half_dx = 1000.0 * G * DX / 2
+    assert flume.particles.p[top] == pytest.approx(rho_g_half_dx, rel=0.15)
+
+
+def test_first_step_pressure_with_the_papers_surface_condition():
     # the paper's condition, p = 0 on the top row's centres (z = h - dx/2), shifts the
     # whole profile by rho g dx/2: a relative L2 error of about (dx/2) / rms(h - z),
-    # 0.01 / 0.173 = 0.058 (measured 0.0505), and p on the top row exactly 0
+    # 0.01 / 0.173 = 0.058 (measured 0.0507), and p on the top row exactly 0
+    case = load_case("hydrostatic", [*OVERRIDES, PAPER_SURFACE])
+    flume = build(case)
+    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
     depth = (np.arange(round(DEPTH / DX)) + 0.5) * DX  # h - z of the particle rows
     predicted = (DX / 2) / np.sqrt(np.mean(depth**2))
     assert hydrostatic_error(flume, case) == pytest.approx(predicted, rel=0.2)
     f = flume.fluid
     top = f & np.isclose(flume.particles.z, flume.particles.z[f].max())
     assert np.all(flume.particles.p[top] == 0.0)
-
-
-def test_first_step_pressure_with_p_zero_on_the_surface():
-    # sph.free_surface_pressure = "surface": p = 0 on the surface, dx/2 above the top row.
-    # What is left is the PPE's truncated Laplacian one row down (+16 Pa) and eq. 15's
-    # lattice factor (1.0105 at h = 1.3 dx, the slope 1 % off); measured 0.0073
-    case = load_case("hydrostatic", [*OVERRIDES, SURFACE])
-    flume = build(case)
-    flume.step(flume.stable_dt(case.time.cfl, case.time.viscous, case.time.force, 0.01))
-    assert hydrostatic_error(flume, case) < 0.02
 
 
 # ----------------------------------------------------------------------------- the run
@@ -139,40 +143,36 @@ def test_run_completes_without_losing_a_particle(case, summary, history):
     assert np.isfinite(flume.particles.p).all()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured pressure_error_rel = 0.064 at t = 0.5 s: the paper's p = 0 at the top"
-    " particles' centres, dx/2 below the surface, puts p rho g dx/2 low throughout (0.0505,"
-    " test_first_step_pressure_is_hydrostatic), and eq. 15's lattice factor lets the slope"
-    " settle 1 % short; sph.free_surface_pressure = 'surface' measures 0.0084"
-    " (test_pressure_with_p_zero_on_the_surface_stays_hydrostatic) but blows up a 4-row wet"
-    " dam break at dx = 0.04, so it is not the default",
-)
 def test_pressure_stays_hydrostatic(summary):
-    # a still tank keeps the first-step error (0.0505, the O(dx) surface offset) up to a
-    # small margin: 6 %. (The same solver measures 0.022 at t = 0.5 s at dx = 0.01.)
-    assert summary["pressure_error_rel"] < 0.06
-
-
-def test_pressure_with_p_zero_on_the_surface_stays_hydrostatic(tmp_path):
-    # the first step's error (0.0073) plus the slope that eq. 15's lattice factor
-    # (1.0105) lets the pressure settle to: 1 % of rho g over the depth. Measured 0.0084
-    # at t = 0.5 s, with the largest speed 0.015 m/s
-    summary = run(load_case("hydrostatic", [*OVERRIDES, SURFACE]), tmp_path)
+    # the first step's error (0.0117) may not grow: a still tank's pressure stays within
+    # 2 % of rho g (h - z). Measured 0.0018 at t = 0.5 s (0.064 with the paper's surface
+    # condition, and 0.0084 with p = 0 on the surface but eq. 15 on the whole of p: its
+    # lattice factor, 1.0105 at h = 1.3 dx, let the slope settle 1 % steep)
     assert summary["pressure_error_rel"] < 0.02
-    assert np.array(summary["max_speed_history"])[:, 1].max() < 0.1 * np.sqrt(2.0 * G * DX)
 
 
 def test_fluid_stays_still(summary):
     # Bound: the free-fall speed over one particle spacing, sqrt(2 g dx) = 0.63 m/s. A
     # particle-scale error (a particle losing its support for one spacing) gives speeds of
     # that order; sqrt(g h) = 1.7 m/s would be too loose to catch it. Still water must stay
-    # an order of magnitude below the particle-scale free-fall speed. Measured: 0.013 m/s
+    # an order of magnitude below the particle-scale free-fall speed. Measured: 0.010 m/s
     # (0.070 m/s while the surface normal at the corners counted the dry wall above the
     # water, which pushed the corner particles off the walls)
     bound = 0.1 * np.sqrt(2.0 * G * DX)
     history = np.array(summary["max_speed_history"])
     assert history[:, 1].max() < bound
+
+
+def test_deep_tank_stays_still(tmp_path):
+    # 30 rows of water (0.6 m at dx = 0.02) for 1.5 s: the depth at which a square
+    # lattice, pushed apart by eq. 15's repulsion in proportion to the hydrostatic
+    # pressure, shears along its diagonals out of the bottom corners. Same bound as
+    # test_fluid_stays_still. Measured 0.025 m/s (0.15 m/s with the repulsion uncapped,
+    # sph.repulsion_cap = 0; 0.19 m/s with the paper's settings)
+    over = [*OVERRIDES, "tank.length=0.6", "tank.height=0.7", "tank.water_depth=0.6"]
+    summary = run(load_case("hydrostatic", [*over, "time.end=1.5"]), tmp_path)
+    assert np.array(summary["max_speed_history"])[:, 1].max() < 0.1 * np.sqrt(2.0 * G * DX)
+    assert summary["pressure_error_rel"] < 0.02  # measured 0.0007
 
 
 def test_still_water_level_holds(history):

@@ -130,3 +130,39 @@ def test_iteration_limit_raises(problem, method, preconditioner):
     solver = PressureSolver(method, preconditioner, maxiter=1)
     with pytest.raises(PPESolveError, match="did not converge"):
         solver.solve(a, b, np.zeros_like(b))
+
+
+def test_extrapolated_surface_row_is_exact_for_a_hydrostatic_field():
+    # a block of fluid whose top row is the free surface, with p = 0 a distance delta
+    # (m) above it. Its rows are (ell + delta) p_s - delta p_bar = 0: p extrapolated
+    # linearly from the Shepard mean of the interior below vanishes on the surface, so
+    # the hydrostatic p = rho g (z_s + delta - z) satisfies them to round-off, and the
+    # top row's own pressure is rho g delta, not the paper's 0
+    n, rows, rho, g, delta = 12, 8, 1000.0, 9.81, 0.5 * DX
+    h = 1.3 * DX
+    xx, zz = np.meshgrid((np.arange(n) + 0.5) * DX, (np.arange(rows) + 0.5) * DX)
+    x, z = xx.ravel(), zz.ravel()
+    m = x.size
+    top = np.isclose(z, z.max())
+    nb = find_neighbours(x, z, np.ones(m, bool), h)
+    vol = np.full(m, DX * DX)
+    up = np.ones(m)
+    ell = op.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, 0 * up, up, ~top, top)
+    assert np.all(ell[top] > 0)
+    zeros = np.zeros(m)
+    a, b = assemble(
+        nb=nb, vol=vol, link=np.arange(m), kind=np.full(m, FLUID, dtype=np.int8),
+        unknown=np.arange(m), dirichlet=np.zeros(m, bool), eta2=0.01 * h * h, source=zeros,
+        offset=zeros, accel=(zeros, zeros), rho=rho, h=h, depth=ell, delta=delta,
+    )  # fmt: skip
+    p = rho * g * (z.max() + delta - z)
+    r = a @ p
+    d = a.diagonal()
+    assert np.abs(r[top]).max() < 1e-12 * (d[top] * p[top]).max()
+    assert np.all(b[top] == 0.0)
+    # its solution, with the interior rows set to the hydrostatic field, gives it back
+    b = np.where(top, 0.0, a @ p)
+    x_sol, info = PressureSolver(method="bicgstab", preconditioner="jacobi", rtol=1e-10).solve(
+        a, b, np.zeros(m)
+    )
+    assert np.allclose(x_sol[top], rho * g * delta, rtol=1e-6)

@@ -135,20 +135,34 @@ class SPH(_Section):
     position_update: Literal["trapezoid", "euler"] = Field(
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
     )
-    free_surface_pressure: Literal["particle", "surface"] = Field(
-        "particle",
-        description="where the PPE's p = 0 holds: at the free-surface particles' centres"
-        " (particle, the paper: every pressure comes out rho g dx/2 low), or on the surface"
-        " dx/2 beyond them, which gives those particles rho g (dx/2) n_z (surface: still"
-        " water's pressure within 1 %, but a 4-row wet dam break at dx = 0.04 blows up)",
+    free_surface_pressure: Literal["particle", "extrapolated"] = Field(
+        "extrapolated",
+        description="where the PPE's p = 0 holds: on the surface, dx/2 beyond the"
+        " free-surface particles, their pressures extrapolated linearly from the fluid below"
+        " (extrapolated: a still tank's pressure within 0.1 %), or at their centres"
+        " (particle, the paper: every pressure comes out rho g dx/2 low)",
+    )
+    hydrostatic_correction: bool = Field(
+        True,
+        description="on fluid with no free-surface neighbour, eq. 15 applied to p less its"
+        " hydrostatic part, whose exact gradient -rho g e_z is added (false: eq. 15 on p,"
+        " the paper; its lattice error on the hydrostatic part grows with depth)",
+    )
+    repulsion_cap: float = Field(
+        2.0,
+        ge=0,
+        le=1000,
+        description="the most pressure, in rho g dx, that eq. 15's own-pressure term (its"
+        " repulsion, 2 p_i grad C_i) carries (0: no cap, the paper; uncapped, the square"
+        " lattice of a still tank shears along its diagonals at depth)",
     )
     rim_pressure: Literal["own", "neighbours"] = Field(
         "own",
         description="eq. 15 on a particle kept interior although its support is truncated"
         " (div r below free_surface_threshold): with its own pressure (own, the paper), or"
-        " with its neighbours' only (neighbours: the wet-bed dam break at dx = 0.01 and eps"
-        " >= 0.5 at dx = 0.02 run, but the solitary wave at dx = 0.008 takes 15 % more"
-        " steps and its profile error grows from 0.057 to 0.071 H at 3 s)",
+        " with its neighbours' only (neighbours: with the paper's surface and uncapped"
+        " repulsion, it let the wet-bed dam break at dx = 0.01 and eps >= 0.5 at dx = 0.02"
+        " run; the defaults run them without it)",
     )
     surface_pressure_gradient: Literal["mirrored", "kernel", "interpolated"] = Field(
         "mirrored",

@@ -5,17 +5,20 @@ in this order:
 
 1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
 2. surface      div r + cone scan (+ div r < 1.5 directly) on fluid (sph.freesurface);
-                its outward normal; p there: 0, the paper's (or, with
-                sph.free_surface_pressure = "surface", rho g (dx/2) n_z, the hydrostatic
-                pressure half a spacing below the surface); splashes and dry walls -> p = 0
+                its outward normal n; p = 0 on the surface, dx/2 beyond a surface
+                particle along n, which makes that particle's p an unknown extrapolated
+                from the fluid below (or, with sph.free_surface_pressure = "particle", the
+                paper's p = 0 on the particle); splashes and dry walls -> p = 0
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
 4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
                 density-invariant relaxation term when on
 5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15), each particle's sum
-                measured from its surface's pressure; on free-surface particles the
-                normal part of grad p doubled (the mirrored half support); with
+                measured from its surface's pressure, and its own-pressure term (the
+                repulsion) capped at sph.repulsion_cap rho g dx; away from the surface the
+                hydrostatic part of p with its exact gradient; on free-surface particles
+                the normal part of grad p doubled (the mirrored half support); with
                 sph.rim_pressure = "neighbours", interior particles with a truncated
                 support leave their own p out of eq. 15; splashes (drops of < 6 fluid
                 neighbours) feel no pressure
@@ -74,9 +77,11 @@ class Physics:
     shifting: float = 0.5
     position_update: str = "trapezoid"
     surface_pressure_gradient: str = "mirrored"
-    free_surface_pressure: str = "particle"
+    free_surface_pressure: str = "extrapolated"
     rim_pressure: str = "own"
     free_surface_direct: float = 1.5
+    hydrostatic_correction: bool = True
+    repulsion_cap: float = 2.0
 
     @property
     def eta2(self) -> float:
@@ -104,6 +109,8 @@ class Physics:
             free_surface_pressure=s.free_surface_pressure,
             rim_pressure=s.rim_pressure,
             free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
+            hydrostatic_correction=s.hydrostatic_correction,
+            repulsion_cap=s.repulsion_cap,
         )
 
 
@@ -248,12 +255,21 @@ class Flume:
         safe = np.where(has_normal, gnorm, 1.0)
         n_x = np.where(has_normal, -gcx / safe, 0.0)
         n_z = np.where(has_normal, -gcz / safe, 0.0)
-        p_surface = np.zeros(pa.n)
-        if ph.free_surface_pressure == "surface":
-            # the surface lies about dx/2 beyond a surface particle's centre, along n: the
-            # particle's pressure is the hydrostatic rho g (dx/2) n_z, not 0
-            held = top & ~splash  # a splash keeps p = 0
-            p_surface[held] = rho * ph.gravity * 0.5 * ph.dx * np.maximum(n_z[held], 0.0)
+        dirichlet = surface  # rows with a known pressure: 0
+        depth = None
+        if ph.free_surface_pressure == "extrapolated":
+            # p = 0 on the surface itself, dx/2 beyond a surface particle's centre along n,
+            # not on the centre (the paper's, which puts every pressure rho g dx/2 low):
+            # the particle's p is an unknown of the PPE, extrapolated linearly from the
+            # interior fluid below it to 0 on the surface (sph.ppe). A splash, or a surface
+            # particle with no interior fluid below it, keeps p = 0
+            held = top & ~splash
+            ell = op.surface_depth(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, n_x, n_z, self.fluid & ~surface, held
+            )
+            extrapolated = held & (ell > 0.25 * ph.dx)
+            depth = np.where(extrapolated, ell, 0.0)
+            dirichlet = surface & ~extrapolated
 
         # 3. predictor (eq. 6): viscous (eq. 18) and gravity on fluid; walls prescribed
         u_n, w_n = pa.u.copy(), pa.w.copy()
@@ -303,30 +319,38 @@ class Flume:
 
         # 5. PPE (eq. 19), warm-started from the last pressure
         a, rhs = assemble(
-            nb, self.vol, pa.link, pa.kind, self.unknown, surface, ph.eta2, source, offset,
+            nb, self.vol, pa.link, pa.kind, self.unknown, dirichlet, ph.eta2, source, offset,
             (accel_x, accel_z), rho, ph.h, (u_n, w_n), (self.normal_x, self.normal_z), dt,
-            p_surface,
+            None, depth, 0.5 * ph.dx,
         )  # fmt: skip
         lap("ppe_assembly")
         p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
         lap("ppe_solve")
         p = np.zeros(pa.n)
         p[self.active] = p_act
-        p[surface] = p_surface[surface]
+        p[dirichlet] = 0.0
         p[self.dummy] = p[self.dummy_wall]
         pa.p = p
         pd = p + offset  # what each particle's pressure is as a neighbour
-        # eq. 15's sum of p_i + p_j is not blind to a constant, and near the surface that
-        # constant is not small against the pressures: each particle measures its sum
-        # from the nearby surface's own value p_s (the Shepard average over its surface
-        # neighbours; 0 without any), so that moving p = 0 from the surface particles to
-        # the surface moves where p is zero, not the force
+        # eq. 15's sum of p_i + p_j is not blind to a constant: it is the difference form
+        # plus 2 p_i grad C_i, a repulsion in proportion to p_i. Each particle measures its
+        # sum from a reference p_ref:
+        # - near the surface, the surface's own pressure (the Shepard average over its
+        #   surface neighbours), so that moving p = 0 from the surface particles to the
+        #   surface moves where p is zero, not the force (measured without it: the second
+        #   row rose at 1.0 m/s^2 in a still tank's first step);
+        # - at depth, no more than repulsion_cap rho g dx below p_i: the full repulsion of
+        #   a deep particle's hydrostatic pressure is what made the square lattice shear
+        #   along its diagonals out of a still tank's bottom corners (0.10 m/s after 1 s
+        #   at dx = 0.01; 0.019 with the cap at 2 rho g dx, a background pressure of two
+        #   rows of water, which still keeps particles from clumping: at 1, 0.15 m/s)
         p_ref = np.zeros(pa.n)
-        if ph.free_surface_pressure == "surface":
-            p_ref, _, near = op.shepard_average(
-                nb.ptr, nb.idx, nb.wij, p_surface, p_surface, top, self.fluid
-            )
+        if ph.free_surface_pressure == "extrapolated":
+            p_ref, _, near = op.shepard_average(nb.ptr, nb.idx, nb.wij, p, p, top, self.fluid)
             p_ref[~near] = 0.0
+        if ph.repulsion_cap > 0:
+            cap = ph.repulsion_cap * rho * ph.gravity * ph.dx
+            p_ref = np.where(self.fluid, np.maximum(p_ref, p - cap), p_ref)
         wall_floor = ~self.fluid  # a wall cannot pull: the Neumann extrapolation above
         # the water line gives negative wall pressures that would suck fluid into the wall
 
@@ -378,7 +402,7 @@ class Flume:
             # would cancel the particle's own; we keep that, as it carries the particle's
             # response to its neighbours.)  The renormalised gradients ("corrected",
             # "hybrid") make up for the half support already, so they are left alone.
-            if ph.free_surface_pressure == "surface":
+            if ph.free_surface_pressure != "particle":
                 # p_i is not 0 there: the difference form, which no constant shifts
                 gx, gz = difference_form_on(top, gx, gz)
             g_n = gx * n_x + gz * n_z
@@ -394,6 +418,18 @@ class Flume:
             )
             gx = np.where(ok, sx, gx)
             gz = np.where(ok, sz, gz)
+        if ph.hydrostatic_correction:
+            # p's hydrostatic part, rho g (z0 - z), with its exact gradient -rho g e_z: on
+            # a distorted support eq. 15 makes of that linear field rho g M e_z instead
+            # (M = sum_j V_j r_ij grad W_ij: -1 on a regular one, 1 % off for h = 1.3 dx;
+            # tilted by a sheared lattice), a force in proportion to the depth. Replaced on
+            # fluid with no free-surface neighbour (a truncated support is the surface
+            # treatment's: there the same replacement made a still tank move at 0.03 m/s
+            # within 0.12 s). With it, a still tank's pressure is within 0.1 % at dx = 0.01
+            deep = self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0)
+            mx, mz = op.vertical_moment(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, deep)
+            gx = np.where(deep, gx - rho * ph.gravity * mx, gx)
+            gz = np.where(deep, gz - rho * ph.gravity * (1.0 + mz), gz)
         # a splash, a particle with fewer than 6 fluid neighbours, is a drop in air: no
         # pressure acts on it (its p = 0 on every side); its neighbours' pressures, read
         # across a support it mostly lacks, shot such drops out of the dam-break tank

@@ -421,3 +421,47 @@ def shepard_average(ptr, idx, wij, ax, az, source, target):
             oz[i] = sz / s
             ok[i] = True
     return ox, oz, ok
+
+
+@njit(cache=True, parallel=True)
+def surface_depth(ptr, idx, xij, zij, wij, nx, nz, source, target):
+    """How far below i, along its outward normal n, the Shepard mean of its neighbours in
+    ``source`` lies: ell_i = sum_j W_ij n_i . (r_i - r_j) / sum_j W_ij (m), for i in
+    ``target``; 0 where i has no such neighbour."""
+    n = ptr.size - 1
+    ell = np.zeros(n)
+    for i in prange(n):
+        if not target[i]:
+            continue
+        s = 0.0
+        d = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            if source[idx[k]]:
+                s += wij[k]
+                d += wij[k] * (nx[i] * xij[k] + nz[i] * zij[k])
+        if s > 0.0:
+            ell[i] = d / s
+    return ell
+
+
+@njit(cache=True, parallel=True)
+def vertical_moment(ptr, idx, xij, zij, fij, vol, target):
+    """sum_j V_j z_ij grad_i W_ij on ``target`` (dimensionless): what eq. 15's difference
+    form makes of the field z, whose exact gradient is (0, 1).  On a full, regular
+    support it is about (0, -1) [grad_i W_ij = F_ij r_ij, r_ij = r_i - r_j]; a distorted
+    or truncated support moves it away."""
+    n = ptr.size - 1
+    mx = np.zeros(n)
+    mz = np.zeros(n)
+    for i in prange(n):
+        if not target[i]:
+            continue
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            c = vol[idx[k]] * zij[k] * fij[k]
+            sx += c * xij[k]
+            sz += c * zij[k]
+        mx[i] = sx
+        mz[i] = sz
+    return mx, mz

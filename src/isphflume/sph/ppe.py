@@ -43,14 +43,19 @@ from . import krylov
 
 
 @njit(cache=True, parallel=True)
-def _row_counts(ptr, idx, link, kind, unknown, dirichlet):
+def _row_counts(ptr, idx, link, kind, unknown, dirichlet, depth):
     n = ptr.size - 1
     counts = np.zeros(n, dtype=np.int64)
     for i in prange(n):
         if unknown[i] < 0:
             continue
         c = 1
-        if not dirichlet[i]:
+        if depth[i] > 0.0:  # an extrapolated surface row: the interior fluid neighbours
+            for k in range(ptr[i], ptr[i + 1]):
+                j = idx[k]
+                if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
+                    c += 1
+        elif not dirichlet[i]:
             for k in range(ptr[i], ptr[i + 1]):
                 jj = idx[k]
                 if kind[i] == WALL_KIND and kind[jj] != FLUID_KIND:
@@ -64,13 +69,35 @@ def _row_counts(ptr, idx, link, kind, unknown, dirichlet):
 
 @njit(cache=True, parallel=True)
 def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichlet, eta2,
-          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, value, rowptr, cols, vals, rhs):  # fmt: skip
+          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, value, depth, delta, rowptr, cols,
+          vals, rhs):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         r = unknown[i]
         if r < 0:
             continue
         start = rowptr[r]
+        if depth[i] > 0.0:
+            # the surface, delta beyond i along its normal, has p = 0: p extrapolated
+            # linearly from i's interior fluid neighbours (their Shepard mean p_bar, a
+            # depth ell below i) vanishes there, (ell + delta) p_i - delta p_bar = 0
+            wsum = 0.0
+            for k in range(ptr[i], ptr[i + 1]):
+                j = idx[k]
+                if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
+                    wsum += wij[k]
+            cols[start] = r
+            vals[start] = d_ref
+            m = start + 1
+            a = d_ref * delta / ((depth[i] + delta) * wsum)
+            for k in range(ptr[i], ptr[i + 1]):
+                j = idx[k]
+                if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
+                    cols[m] = unknown[j]
+                    vals[m] = -a * wij[k]
+                    m += 1
+            rhs[r] = 0.0
+            continue
         diag = 0.0
         shift = 0.0
         m = start + 1  # slot 'start' holds the diagonal
@@ -133,7 +160,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
 
 def assemble(
     nb, vol, link, kind, unknown, dirichlet, eta2, source, offset, accel, rho, h,
-    velocity=None, normal=None, dt=np.inf, value=None,
+    velocity=None, normal=None, dt=np.inf, value=None, depth=None, delta=0.0,
 ):  # fmt: skip
     """The PPE matrix A and right-hand side b over the unknowns ``unknown[i] >= 0``.
 
@@ -144,16 +171,22 @@ def assemble(
     velocity, normal : (u, w) at t^n and the walls' unit normals (into the fluid); with
              them a wall row also removes the flow into the wall over dt (s)
     value  : per particle, the pressure of a Dirichlet particle (Pa); default 0
+    depth, delta : per particle, ell > 0 marks a free-surface particle whose row is not
+             Dirichlet but p = 0 extrapolated to the surface delta (m) beyond it from its
+             interior fluid neighbours, whose Shepard mean lies ell (m) below it
+             (:func:`~isphflume.sph.operators.surface_depth`); 0 elsewhere
     """
     n = nb.ptr.size - 1
     if value is None:
         value = np.zeros(n)
+    if depth is None:
+        depth = np.zeros(n)
     if velocity is None:
         velocity = (np.zeros(n), np.zeros(n))
     if normal is None:
         normal = (np.zeros(n), np.zeros(n))
     n_unknown = int(unknown.max()) + 1
-    counts = _row_counts(nb.ptr, nb.idx, link, kind, unknown, dirichlet)[:n_unknown]
+    counts = _row_counts(nb.ptr, nb.idx, link, kind, unknown, dirichlet, depth)[:n_unknown]
     rowptr = np.zeros(n_unknown + 1, dtype=np.int64)
     np.cumsum(counts, out=rowptr[1:])
     nnz = int(rowptr[-1])
@@ -164,7 +197,7 @@ def assemble(
     d_ref = 40.0 / (7.0 * h * h)  # sum_j c_ij of a full support: 4 pi alpha_D h^2 / h^2
     _fill(nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, nb.wij, vol, link, kind, unknown,
           dirichlet, eta2, offset, accel[0], accel[1], velocity[0], velocity[1], normal[0], normal[1],
-          1.0 / dt, rho, d_ref, value, rowptr, cols, vals, rhs)  # fmt: skip
+          1.0 / dt, rho, d_ref, value, depth, delta, rowptr, cols, vals, rhs)  # fmt: skip
     a = sp.csr_matrix((n_unknown, n_unknown))
     # int64 indices kept as they are (scipy's constructor would copy them to int32, and
     # the numba solver's loops run faster over int64)
