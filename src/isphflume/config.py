@@ -79,11 +79,12 @@ class Solver(_Section):
     ppe: Literal["cg", "bicgstab"] = "bicgstab"
     preconditioner: Literal["jacobi", "amg"] = "amg"
     rtol: float = Field(
-        1.0e-6,
+        1.0e-4,
         gt=0,
         lt=1,
-        description="relative residual of the PPE solve (1e-6 and 1e-8 gave the same wave"
-        " within its run-to-run spread at dx = 0.01)",
+        description="relative residual of the PPE solve (1e-4, 1e-5, 1e-6 and 1e-8 gave the"
+        " same wave within its run-to-run spread at dx = 0.01; 1e-4 in 4.9 iterations a"
+        " step, 1e-6 in 7.8)",
     )
     maxiter: int = Field(500, ge=1, description="Krylov iterations before the solve fails")
     amg_rebuild_iterations: int = Field(
