@@ -108,7 +108,7 @@ def test_warm_start_from_the_solution(problem, method, preconditioner):
 
 def test_amg_hierarchy_is_reused():
     a, b, p_exact, _ = _problem(24)
-    solver = PressureSolver("bicgstab", "amg")
+    solver = PressureSolver("bicgstab", "amg", rtol=1e-8)
     for _ in range(3):
         p, info = solver.solve(a, b, np.zeros_like(b))
     assert solver.builds == 1 and not info.rebuilt

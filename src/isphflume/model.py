@@ -321,7 +321,7 @@ class Flume:
         a, rhs = assemble(
             nb, self.vol, pa.link, pa.kind, self.unknown, dirichlet, ph.eta2, source, offset,
             (accel_x, accel_z), rho, ph.h, (u_n, w_n), (self.normal_x, self.normal_z), dt,
-            None, depth, 0.5 * ph.dx,
+            depth, 0.5 * ph.dx,
         )  # fmt: skip
         lap("ppe_assembly")
         p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
@@ -418,7 +418,8 @@ class Flume:
             )
             gx = np.where(ok, sx, gx)
             gz = np.where(ok, sz, gz)
-        if ph.hydrostatic_correction:
+        if ph.hydrostatic_correction and ph.gradient in ("symmetric", "difference"):
+            # (the renormalised gradients are exact for a linear field already)
             # p's hydrostatic part, rho g (z0 - z), with its exact gradient -rho g e_z: on
             # a distorted support eq. 15 makes of that linear field rho g M e_z instead
             # (M = sum_j V_j r_ij grad W_ij: -1 on a regular one, 1 % off for h = 1.3 dx;

@@ -11,11 +11,14 @@ Row i of an interior particle is minus the Laplacian of eq. 19,
 
 so the matrix is an M-matrix with a positive diagonal.  A dummy neighbour j stands for
 its wall particle link[j], so its coefficient goes to that column (section 4); a dummy
-linked to i itself cancels.  A free-surface particle gets the Dirichlet row
-d_i p_i = d_i p_s,i (d_i its natural diagonal, p_s,i its known pressure: 0, or the
-hydrostatic pressure dx/2 below the surface), and its column is dropped from the other
-rows (its known value moves to the right-hand side), which keeps the matrix symmetric
-where eq. 19 is.
+linked to i itself cancels.  A free-surface particle gets either
+
+- the Dirichlet row d_i p_i = 0 (d_i its natural diagonal), its column dropped from the
+  other rows, which keeps the matrix symmetric where eq. 19 is; or
+- the extrapolated row (``depth`` > 0): p = 0 a distance delta beyond it, p extrapolated
+  linearly from the Shepard mean p_bar of its interior fluid neighbours, which lies ell
+  below it along its normal: (ell + delta) p_i - delta p_bar = 0, scaled to d_ref.  Its
+  p stays an unknown of the other rows.
 
 Row w of a wall particle is not eq. 19 but the discrete Neumann condition: its pressure
 extrapolated from its fluid neighbours f (weights W_wf, Adami et al. 2012),
@@ -69,8 +72,8 @@ def _row_counts(ptr, idx, link, kind, unknown, dirichlet, depth):
 
 @njit(cache=True, parallel=True)
 def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichlet, eta2,
-          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, value, depth, delta, rowptr, cols,
-          vals, rhs):  # fmt: skip
+          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, depth, delta, rowptr, cols, vals,
+          rhs):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         r = unknown[i]
@@ -124,8 +127,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             if dirichlet[i]:
                 continue
             if dirichlet[j]:
-                shift += c * value[j]  # a known pressure moves to the right-hand side
-                continue
+                continue  # p_j = 0
             # several dummies (and the wall particle itself) may fold into one wall
             # column: merge duplicates (a fluid column is never repeated)
             col = unknown[j]
@@ -151,7 +153,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             cols[s] = r
             vals[s] = 0.0
         if dirichlet[i]:
-            rhs[r] = vals[start] * value[i]
+            rhs[r] = 0.0
         elif wall_row:
             rhs[r] = scale * shift
         else:
@@ -160,7 +162,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
 
 def assemble(
     nb, vol, link, kind, unknown, dirichlet, eta2, source, offset, accel, rho, h,
-    velocity=None, normal=None, dt=np.inf, value=None, depth=None, delta=0.0,
+    velocity=None, normal=None, dt=np.inf, depth=None, delta=0.0,
 ):  # fmt: skip
     """The PPE matrix A and right-hand side b over the unknowns ``unknown[i] >= 0``.
 
@@ -170,15 +172,12 @@ def assemble(
     accel  : (g - a_w) per particle as (ax, az), m/s^2, for the Neumann rows of walls
     velocity, normal : (u, w) at t^n and the walls' unit normals (into the fluid); with
              them a wall row also removes the flow into the wall over dt (s)
-    value  : per particle, the pressure of a Dirichlet particle (Pa); default 0
     depth, delta : per particle, ell > 0 marks a free-surface particle whose row is not
              Dirichlet but p = 0 extrapolated to the surface delta (m) beyond it from its
              interior fluid neighbours, whose Shepard mean lies ell (m) below it
              (:func:`~isphflume.sph.operators.surface_depth`); 0 elsewhere
     """
     n = nb.ptr.size - 1
-    if value is None:
-        value = np.zeros(n)
     if depth is None:
         depth = np.zeros(n)
     if velocity is None:
@@ -197,7 +196,7 @@ def assemble(
     d_ref = 40.0 / (7.0 * h * h)  # sum_j c_ij of a full support: 4 pi alpha_D h^2 / h^2
     _fill(nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, nb.wij, vol, link, kind, unknown,
           dirichlet, eta2, offset, accel[0], accel[1], velocity[0], velocity[1], normal[0], normal[1],
-          1.0 / dt, rho, d_ref, value, depth, delta, rowptr, cols, vals, rhs)  # fmt: skip
+          1.0 / dt, rho, d_ref, depth, delta, rowptr, cols, vals, rhs)  # fmt: skip
     a = sp.csr_matrix((n_unknown, n_unknown))
     # int64 indices kept as they are (scipy's constructor would copy them to int32, and
     # the numba solver's loops run faster over int64)
@@ -233,7 +232,7 @@ class PressureSolver:
 
     method: str = "bicgstab"
     preconditioner: str = "amg"
-    rtol: float = 1e-6
+    rtol: float = 1e-4
     maxiter: int = 500
     rebuild_iterations: int = 12
     _ml: object = field(default=None, repr=False)
