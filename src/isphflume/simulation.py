@@ -128,12 +128,17 @@ def surge_front(flume: Flume, case: Case) -> float:
         np.maximum.at(top, idx, pa.z[f] + 0.5 * dx)
         above = np.flatnonzero(top > level)
         return float(bins[above[-1] + 1]) if above.size else 0.0
-    xs, zs = pa.x[f], pa.z[f]
-    for i in order[:200]:
-        near = np.hypot(xs - pa.x[i], zs - pa.z[i]) < 2.0 * dx
-        if near.sum() >= 4:  # itself + 3
-            return float(pa.x[i])
-    return float(pa.x[order[0]])
+    from scipy.spatial import cKDTree
+
+    # the 200 farthest particles, in order, and how many fluid particles lie within
+    # 2 dx of each (itself included)
+    lead = order[:200]
+    tree = cKDTree(np.column_stack((pa.x[f], pa.z[f])))
+    counts = tree.query_ball_point(
+        np.column_stack((pa.x[lead], pa.z[lead])), 2.0 * dx, return_length=True
+    )
+    front = np.flatnonzero(np.asarray(counts) >= 4)  # itself + 3
+    return float(pa.x[lead[front[0]]]) if front.size else float(pa.x[order[0]])
 
 
 def column_height(flume: Flume, case: Case) -> float:
