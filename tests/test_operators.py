@@ -282,34 +282,3 @@ def test_surface_depth_is_the_shepard_mean_depth_of_the_rows_below(half):
     # a normal pointing sideways sees the rows below neither above nor below: depth 0
     ell = op.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, up, 0 * up, below, half.top)
     assert np.allclose(ell[half.top], 0.0, atol=1e-12 * DX)
-
-
-def test_vertical_moment_is_the_lattice_factor_and_corrects_a_sheared_lattice(patch):
-    # on a regular support it is (0, -m), m the lattice factor; on any support eq. 15's
-    # difference form of the hydrostatic field p = rho g (z0 - z), less rho g times it,
-    # plus the exact gradient, is exactly -rho g e_z (the model's hydrostatic correction)
-    nb = patch.nb
-    mx, mz = op.vertical_moment(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, patch.vol, patch.active)
-    i = patch.interior
-    assert np.allclose(mx[i], 0.0, atol=1e-9)
-    assert np.allclose(mz[i], -patch.moment(), rtol=1e-9)
-    assert not op.vertical_moment(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, patch.vol, np.zeros(patch.n, bool)
-    )[1].any()
-    # a sheared lattice (x += 0.3 z): the plain gradient tilts, the corrected one does not
-    rg = 1000.0 * 9.81
-    x = patch.x + 0.3 * patch.z
-    nbs = find_neighbours(x, patch.z, patch.active, patch.h)
-    p = rg * (1.0 - patch.z)
-    gx, gz = op.gradient_difference(
-        nbs.ptr, nbs.idx, nbs.xij, nbs.zij, nbs.fij, patch.vol, p, patch.active
-    )
-    mx, mz = op.vertical_moment(
-        nbs.ptr, nbs.idx, nbs.xij, nbs.zij, nbs.fij, patch.vol, patch.active
-    )
-    inner = (x > 0.3 * patch.z + 2 * patch.h) & (x < 0.3 * patch.z + 18 * DX - 2 * patch.h)
-    inner &= (patch.z > 2 * patch.h) & (patch.z < 18 * DX - 2 * patch.h)
-    # the shear tilts the plain gradient: measured 1.1e-3 rho g at h = 1.3 dx
-    assert np.abs(gx[inner]).max() > 2e-4 * rg
-    assert np.allclose(gx[inner] - rg * mx[inner], 0.0, atol=1e-9 * rg)
-    assert np.allclose(gz[inner] - rg * (1.0 + mz[inner]), -rg, rtol=1e-9)

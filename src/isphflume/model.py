@@ -422,15 +422,18 @@ class Flume:
             # (the renormalised gradients are exact for a linear field already)
             # p's hydrostatic part, rho g (z0 - z), with its exact gradient -rho g e_z: on
             # a distorted support eq. 15 makes of that linear field rho g M e_z instead
-            # (M = sum_j V_j r_ij grad W_ij: -1 on a regular one, 1 % off for h = 1.3 dx;
-            # tilted by a sheared lattice), a force in proportion to the depth. Replaced on
+            # (M = sum_j V_j r_ij (x) grad W_ij: -I on a regular one, 1 % off for
+            # h = 1.3 dx; tilted by a sheared lattice), a force in proportion to the depth. Replaced on
             # fluid with no free-surface neighbour (a truncated support is the surface
             # treatment's: there the same replacement made a still tank move at 0.03 m/s
             # within 0.12 s). With it, a still tank's pressure is within 0.1 % at dx = 0.01
             deep = self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0)
-            mx, mz = op.vertical_moment(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, deep)
-            gx = np.where(deep, gx - rho * ph.gravity * mx, gx)
-            gz = np.where(deep, gz - rho * ph.gravity * (1.0 + mz), gz)
+            # eq. 15's difference form of z is -M e_z, so that of rho g (z0 - z) is rho g M
+            zx, zz = op.gradient_difference(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.z, deep
+            )
+            gx = np.where(deep, gx + rho * ph.gravity * zx, gx)
+            gz = np.where(deep, gz - rho * ph.gravity * (1.0 - zz), gz)
         # a splash, a particle with fewer than 6 fluid neighbours, is a drop in air: no
         # pressure acts on it (its p = 0 on every side); its neighbours' pressures, read
         # across a support it mostly lacks, shot such drops out of the dam-break tank

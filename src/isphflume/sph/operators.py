@@ -212,8 +212,8 @@ def velocity_gradient(ptr, idx, xij, zij, fij, vol, u, w, active):
 
 
 def gradient_difference(ptr, idx, xij, zij, fij, vol, a, active):
-    """grad a_i = sum_j V_j (a_j - a_i) grad_i W_ij (a consistent SPH gradient), for tests:
-    the first half of :func:`velocity_gradient`."""
+    """grad a_i = sum_j V_j (a_j - a_i) grad_i W_ij (a consistent SPH gradient): the first
+    half of :func:`velocity_gradient`."""
     gx, gz, _, _ = velocity_gradient(ptr, idx, xij, zij, fij, vol, a, a, active)
     return gx, gz
 
@@ -442,26 +442,3 @@ def surface_depth(ptr, idx, xij, zij, wij, nx, nz, source, target):
         if s > 0.0:
             ell[i] = d / s
     return ell
-
-
-@njit(cache=True, parallel=True)
-def vertical_moment(ptr, idx, xij, zij, fij, vol, target):
-    """sum_j V_j z_ij grad_i W_ij on ``target`` (dimensionless): what eq. 15's difference
-    form makes of the field z, whose exact gradient is (0, 1).  On a full, regular
-    support it is about (0, -1) [grad_i W_ij = F_ij r_ij, r_ij = r_i - r_j]; a distorted
-    or truncated support moves it away."""
-    n = ptr.size - 1
-    mx = np.zeros(n)
-    mz = np.zeros(n)
-    for i in prange(n):
-        if not target[i]:
-            continue
-        sx = 0.0
-        sz = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            c = vol[idx[k]] * zij[k] * fij[k]
-            sx += c * xij[k]
-            sz += c * zij[k]
-        mx[i] = sx
-        mz[i] = sz
-    return mx, mz
