@@ -147,7 +147,7 @@ def test_pressure_stays_hydrostatic(summary):
     # the first step's error (0.0117) may not grow: a still tank's pressure stays within
     # 2 % of rho g (h - z). Measured 0.0018 at t = 0.5 s (0.064 with the paper's surface
     # condition, and 0.0084 with p = 0 on the surface but eq. 15 on the whole of p: its
-    # lattice factor, 1.0105 at h = 1.3 dx, let the slope settle 1 % steep)
+    # lattice factor, 1.0105 at h = 1.3 dx, let the slope settle 1 % short)
     assert summary["pressure_error_rel"] < 0.02
 
 

@@ -155,6 +155,17 @@ def test_extrapolated_surface_row_is_exact_for_a_hydrostatic_field():
         unknown=np.arange(m), dirichlet=np.zeros(m, bool), eta2=0.01 * h * h, source=zeros,
         offset=zeros, accel=(zeros, zeros), rho=rho, h=h, depth=ell, delta=delta,
     )  # fmt: skip
+    # each top row: d_ref on the diagonal, -d_ref delta/(ell + delta) spread over its
+    # interior neighbours (its Shepard weights), nothing on other surface particles
+    d_ref = 40.0 / (7.0 * h * h)
+    rows = a.tocsr()
+    for i in np.flatnonzero(top):
+        cols = rows.indices[rows.indptr[i] : rows.indptr[i + 1]]
+        vals = rows.data[rows.indptr[i] : rows.indptr[i + 1]]
+        assert vals[cols == i].sum() == pytest.approx(d_ref, rel=1e-12)
+        off = cols != i
+        assert vals[off].sum() == pytest.approx(-d_ref * delta / (ell[i] + delta), rel=1e-12)
+        assert not top[cols[off]].any()
     p = rho * g * (z.max() + delta - z)
     r = a @ p
     d = a.diagonal()

@@ -140,7 +140,7 @@ class SPH(_Section):
         "extrapolated",
         description="where the PPE's p = 0 holds: on the surface, dx/2 beyond the"
         " free-surface particles, their pressures extrapolated linearly from the fluid below"
-        " (extrapolated: a still tank's pressure within 0.1 %), or at their centres"
+        " (extrapolated: a still tank's pressure within 0.2 %), or at their centres"
         " (particle, the paper: every pressure comes out rho g dx/2 low)",
     )
     hydrostatic_correction: bool = Field(
@@ -156,6 +156,14 @@ class SPH(_Section):
         description="the most pressure, in rho g dx, that eq. 15's own-pressure term (its"
         " repulsion, 2 p_i grad C_i) carries (0: no cap, the paper; uncapped, the square"
         " lattice of a still tank shears along its diagonals at depth)",
+    )
+    particle_viscosity: float = Field(
+        0.003,
+        ge=0,
+        le=1,
+        description="C of a particle-scale viscosity C h sqrt(g h) (m^2/s, h the smoothing"
+        " length; 1.0e-5 m^2/s at dx = 0.008) added to the fluid's in eq. 18: it damps the"
+        " particle-scale noise a long tank's surface grows (0: the fluid's alone, the paper)",
     )
     rim_pressure: Literal["own", "neighbours"] = Field(
         "own",

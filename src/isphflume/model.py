@@ -66,7 +66,8 @@ class Physics:
     dx: float
     h: float
     density: float = 1000.0
-    viscosity: float = 1.0e-6
+    viscosity: float = 1.0e-6  # the fluid's, m^2/s
+    particle_viscosity: float = 0.003  # C of nu_p = C h sqrt(g h), see nu
     gravity: float = 9.81
     free_surface_threshold: float = 1.75
     free_surface_scan: bool = True
@@ -84,6 +85,12 @@ class Physics:
     repulsion_cap: float = 2.0
 
     @property
+    def nu(self) -> float:
+        """The viscosity of eq. 18, m^2/s: the fluid's plus a particle-scale one,
+        C h sqrt(g h), which vanishes as h^1.5 with refinement (sph.particle_viscosity)."""
+        return self.viscosity + self.particle_viscosity * self.h * np.sqrt(self.gravity * self.h)
+
+    @property
     def eta2(self) -> float:
         """eta^2 = 0.01 h^2 of eqs. 18-19, m^2."""
         return 0.01 * self.h * self.h
@@ -96,6 +103,7 @@ class Physics:
             h=case.h,
             density=case.fluid.density,
             viscosity=case.fluid.viscosity,
+            particle_viscosity=s.particle_viscosity,
             gravity=case.fluid.gravity,
             free_surface_threshold=s.free_surface_threshold,
             free_surface_scan=s.free_surface_scan,
@@ -202,7 +210,7 @@ class Flume:
         if self.paddle is not None:
             speed = max(speed, abs(self.paddle.velocity_at(self.time)))
         return time_step(
-            ph.h, speed, self.accel_max, ph.viscosity, ph.gravity, cfl, viscous, force, dt_max
+            ph.h, speed, self.accel_max, ph.nu, ph.gravity, cfl, viscous, force, dt_max
         )
 
     # ------------------------------------------------------------------ the step
@@ -275,7 +283,7 @@ class Flume:
         u_n, w_n = pa.u.copy(), pa.w.copy()
         ax, az = op.viscous_acceleration(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, self.vol, pa.u, pa.w, pa.link,
-            ph.viscosity, ph.eta2, self.fluid, self.skip_viscous,
+            ph.nu, ph.eta2, self.fluid, self.skip_viscous,
         )  # fmt: skip
         us = pa.u + dt * ax
         ws = pa.w + dt * (az - ph.gravity)
@@ -348,6 +356,7 @@ class Flume:
         if ph.free_surface_pressure == "extrapolated":
             p_ref, _, near = op.shepard_average(nb.ptr, nb.idx, nb.wij, p, p, top, self.fluid)
             p_ref[~near] = 0.0
+        floor_ref = p_ref.copy()  # a wall counts as at least its surface's pressure
         if ph.repulsion_cap > 0:
             cap = ph.repulsion_cap * rho * ph.gravity * ph.dx
             p_ref = np.where(self.fluid, np.maximum(p_ref, p - cap), p_ref)
@@ -358,7 +367,7 @@ class Flume:
         def gradient(symmetric: bool, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             return op.pressure_gradient_gauged(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, symmetric, mask,
-                p_ref, wall_floor,
+                p_ref, wall_floor, floor_ref,
             )  # fmt: skip
 
         def difference_form_on(mask, gx, gz):
@@ -419,15 +428,17 @@ class Flume:
             gx = np.where(ok, sx, gx)
             gz = np.where(ok, sz, gz)
         if ph.hydrostatic_correction and ph.gradient in ("symmetric", "difference"):
-            # (the renormalised gradients are exact for a linear field already)
+            # (not with the renormalised gradients, "corrected" and "hybrid")
             # p's hydrostatic part, rho g (z0 - z), with its exact gradient -rho g e_z: on
             # a distorted support eq. 15 makes of that linear field rho g M e_z instead
             # (M = sum_j V_j r_ij (x) grad W_ij: -I on a regular one, 1 % off for
             # h = 1.3 dx; tilted by a sheared lattice), a force in proportion to the depth. Replaced on
             # fluid with no free-surface neighbour (a truncated support is the surface
             # treatment's: there the same replacement made a still tank move at 0.03 m/s
-            # within 0.12 s). With it, a still tank's pressure is within 0.1 % at dx = 0.01
-            deep = self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0)
+            # within 0.12 s). With it, a still tank's pressure is within 0.06 % at dx = 0.01
+            # (a surface particle is never deep, even one with no surface neighbour)
+            deep = self.fluid & ~surface
+            deep &= op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0
             # eq. 15's difference form of z is -M e_z, so that of rho g (z0 - z) is rho g M
             zx, zz = op.gradient_difference(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.z, deep

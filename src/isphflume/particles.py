@@ -28,7 +28,8 @@ class Particles:
     kind : FLUID, WALL or DUMMY (int8)
     link : for a DUMMY, the index of its WALL particle; for the others, their own index
     moving : True for wall/dummy particles that move with the paddle
-    free_surface : True where the last step marked the particle free surface (p = 0)
+    free_surface : True where the last step marked the particle free surface (its p is 0,
+                   or extrapolated to 0 on the surface dx/2 beyond it)
     div_r : the last computed divergence of position (free-surface criterion)
     """
 

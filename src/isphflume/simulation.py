@@ -134,8 +134,8 @@ def surge_front(flume: Flume, case: Case) -> float:
     # 2 dx of each (itself included)
     lead = order[:200]
     tree = cKDTree(np.column_stack((pa.x[f], pa.z[f])))
-    counts = tree.query_ball_point(
-        np.column_stack((pa.x[lead], pa.z[lead])), 2.0 * dx, return_length=True
+    counts = tree.query_ball_point(  # strictly within 2 dx
+        np.column_stack((pa.x[lead], pa.z[lead])), np.nextafter(2.0 * dx, 0.0), return_length=True
     )
     front = np.flatnonzero(np.asarray(counts) >= 4)  # itself + 3
     return float(pa.x[lead[front[0]]]) if front.size else float(pa.x[order[0]])

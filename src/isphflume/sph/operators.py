@@ -85,12 +85,14 @@ def projection_source(ptr, idx, xij, zij, fij, vol, us, ws, fluid):
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient_gauged(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid, p_ref, floor):
+def pressure_gradient_gauged(
+    ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid, p_ref, floor, floor_ref
+):
     """:func:`pressure_gradient` of the pressure above a per-particle reference: for
     particle i every pressure in its sum, its own and its neighbours', is taken less
     p_ref[i] (eq. 15 is not blind to a constant), and a neighbour j with ``floor[j]``
-    (a wall: it cannot pull) counts as at least 0 after that.  With p_ref = 0 this is
-    :func:`pressure_gradient` with pd clipped at 0 on ``floor``."""
+    (a wall: it cannot pull) counts as at least floor_ref[i].  With p_ref = floor_ref = 0
+    this is :func:`pressure_gradient` with pd clipped at 0 on ``floor``."""
     n = ptr.size - 1
     gx = np.zeros(n)
     gz = np.zeros(n)
@@ -103,8 +105,8 @@ def pressure_gradient_gauged(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, flu
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             q = pd[j] - p_ref[i]
-            if floor[j] and q < 0.0:
-                q = 0.0
+            if floor[j] and pd[j] < floor_ref[i]:
+                q = floor_ref[i] - p_ref[i]
             if symmetric:
                 c = vol[j] * (pi + q) * fij[k]
             else:
@@ -127,7 +129,19 @@ def pressure_gradient(ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid):
     """
     n = ptr.size - 1
     return pressure_gradient_gauged(
-        ptr, idx, xij, zij, fij, vol, p, pd, symmetric, fluid, np.zeros(n), np.zeros(n, np.bool_)
+        ptr,
+        idx,
+        xij,
+        zij,
+        fij,
+        vol,
+        p,
+        pd,
+        symmetric,
+        fluid,
+        np.zeros(n),
+        np.zeros(n, np.bool_),
+        np.zeros(n),
     )
 
 

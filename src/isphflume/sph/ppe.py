@@ -27,8 +27,8 @@ extrapolated from its fluid neighbours f (weights W_wf, Adami et al. 2012),
 
 the first term hydrostatic (and the paddle's acceleration), the second removing the
 flow into the wall over the step (the projection's dp/dn = rho/dt (u* - u_wall) . n).
-The row is scaled to the fluid rows' diagonal.  Wall rows and dummy links make the
-matrix nonsymmetric, hence BiCGSTAB by default.
+The row is scaled to the fluid rows' diagonal.  Wall rows, dummy links and the
+extrapolated surface rows make the matrix nonsymmetric, hence BiCGSTAB by default.
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             cols[start] = r
             vals[start] = d_ref
             m = start + 1
-            a = d_ref * delta / ((depth[i] + delta) * wsum)
+            a = d_ref * delta / ((depth[i] + delta) * wsum) if wsum > 0.0 else 0.0
             for k in range(ptr[i], ptr[i + 1]):
                 j = idx[k]
                 if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
@@ -180,6 +180,8 @@ def assemble(
     n = nb.ptr.size - 1
     if depth is None:
         depth = np.zeros(n)
+    if np.any(dirichlet & (depth > 0.0)):
+        raise ValueError("a particle cannot have both a Dirichlet and an extrapolated row")
     if velocity is None:
         velocity = (np.zeros(n), np.zeros(n))
     if normal is None:
