@@ -167,7 +167,7 @@ def test_deep_tank_stays_still(tmp_path):
     # 30 rows of water (0.6 m at dx = 0.02) for 1.5 s: the depth at which a square
     # lattice, pushed apart by eq. 15's repulsion in proportion to the hydrostatic
     # pressure, shears along its diagonals out of the bottom corners. Same bound as
-    # test_fluid_stays_still. Measured 0.025 m/s (0.15 m/s with the repulsion uncapped,
+    # test_fluid_stays_still. Measured 0.021 m/s (0.15 m/s with the repulsion uncapped,
     # sph.repulsion_cap = 0; 0.19 m/s with the paper's settings)
     over = [*OVERRIDES, "tank.length=0.6", "tank.height=0.7", "tank.water_depth=0.6"]
     summary = run(load_case("hydrostatic", [*over, "time.end=1.5"]), tmp_path)
