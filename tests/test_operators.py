@@ -275,10 +275,10 @@ def test_surface_depth_is_the_shepard_mean_depth_of_the_rows_below(half):
     nb = half.nb
     below = ~np.isclose(half.z, half.z.max())
     up = np.ones(half.n)
-    ell = op.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, 0 * up, up, below, half.top)
+    ell = op.surface_depth(nb.ptr, nb.idx, nb.wij, half.x, half.z, 0 * up, up, below, half.top)
     _, mean_z, _ = op.shepard_average(nb.ptr, nb.idx, nb.wij, up, half.z, below, half.top)
     assert np.allclose(ell[half.top], half.z[half.top] - mean_z[half.top], rtol=1e-12)
     assert not ell[~half.top].any()
     # a normal pointing sideways sees the rows below neither above nor below: depth 0
-    ell = op.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, up, 0 * up, below, half.top)
+    ell = op.surface_depth(nb.ptr, nb.idx, nb.wij, half.x, half.z, up, 0 * up, below, half.top)
     assert np.allclose(ell[half.top], 0.0, atol=1e-12 * DX)

@@ -147,7 +147,7 @@ def test_extrapolated_surface_row_is_exact_for_a_hydrostatic_field():
     nb = find_neighbours(x, z, np.ones(m, bool), h)
     vol = np.full(m, DX * DX)
     up = np.ones(m)
-    ell = op.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, 0 * up, up, ~top, top)
+    ell = op.surface_depth(nb.ptr, nb.idx, nb.wij, x, z, 0 * up, up, ~top, top)
     assert np.all(ell[top] > 0)
     zeros = np.zeros(m)
     a, b = assemble(

@@ -273,7 +273,7 @@ class Flume:
             # particle with no interior fluid below it, keeps p = 0
             held = top & ~splash
             ell = op.surface_depth(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.wij, n_x, n_z, self.fluid & ~surface, held
+                nb.ptr, nb.idx, nb.wij, pa.x, pa.z, n_x, n_z, self.fluid & ~surface, held
             )
             extrapolated = held & (ell > 0.25 * ph.dx)
             depth = np.where(extrapolated, ell, 0.0)

@@ -437,22 +437,9 @@ def shepard_average(ptr, idx, wij, ax, az, source, target):
     return ox, oz, ok
 
 
-@njit(cache=True, parallel=True)
-def surface_depth(ptr, idx, xij, zij, wij, nx, nz, source, target):
+def surface_depth(ptr, idx, wij, x, z, nx, nz, source, target):
     """How far below i, along its outward normal n, the Shepard mean of its neighbours in
-    ``source`` lies: ell_i = sum_j W_ij n_i . (r_i - r_j) / sum_j W_ij (m), for i in
+    ``source`` lies: ell_i = n_i . (r_i - sum_j W_ij r_j / sum_j W_ij) (m), for i in
     ``target``; 0 where i has no such neighbour."""
-    n = ptr.size - 1
-    ell = np.zeros(n)
-    for i in prange(n):
-        if not target[i]:
-            continue
-        s = 0.0
-        d = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            if source[idx[k]]:
-                s += wij[k]
-                d += wij[k] * (nx[i] * xij[k] + nz[i] * zij[k])
-        if s > 0.0:
-            ell[i] = d / s
-    return ell
+    mx, mz, ok = shepard_average(ptr, idx, wij, x, z, source, target)
+    return np.where(ok, nx * (x - mx) + nz * (z - mz), 0.0)
