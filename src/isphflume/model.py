@@ -428,15 +428,15 @@ class Flume:
             gx = np.where(ok, sx, gx)
             gz = np.where(ok, sz, gz)
         if ph.hydrostatic_correction and ph.gradient in ("symmetric", "difference"):
-            # (not with the renormalised gradients, "corrected" and "hybrid")
             # p's hydrostatic part, rho g (z0 - z), with its exact gradient -rho g e_z: on
             # a distorted support eq. 15 makes of that linear field rho g M e_z instead
             # (M = sum_j V_j r_ij (x) grad W_ij: -I on a regular one, 1 % off for
-            # h = 1.3 dx; tilted by a sheared lattice), a force in proportion to the depth. Replaced on
-            # fluid with no free-surface neighbour (a truncated support is the surface
-            # treatment's: there the same replacement made a still tank move at 0.03 m/s
-            # within 0.12 s). With it, a still tank's pressure is within 0.06 % at dx = 0.01
-            # (a surface particle is never deep, even one with no surface neighbour)
+            # h = 1.3 dx; tilted by a sheared lattice), a force in proportion to the
+            # depth. Replaced on "deep" fluid: not a surface particle, and none among its
+            # neighbours (a truncated support is the surface treatment's: there the same
+            # replacement made a still tank move at 0.03 m/s within 0.12 s). With it, a
+            # still tank's pressure is within 0.06 % at dx = 0.01. The renormalised
+            # gradients ("corrected", "hybrid") are left alone.
             deep = self.fluid & ~surface
             deep &= op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0
             # eq. 15's difference form of z is -M e_z, so that of rho g (z0 - z) is rho g M

@@ -45,6 +45,12 @@ from ..particles import WALL as WALL_KIND
 from . import krylov
 
 
+@njit(cache=True, inline="always")
+def _interior(j, kind, dirichlet, depth):
+    """Whether neighbour j counts in an extrapolated surface row: interior fluid."""
+    return kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0
+
+
 @njit(cache=True, parallel=True)
 def _row_counts(ptr, idx, link, kind, unknown, dirichlet, depth):
     n = ptr.size - 1
@@ -55,8 +61,7 @@ def _row_counts(ptr, idx, link, kind, unknown, dirichlet, depth):
         c = 1
         if depth[i] > 0.0:  # an extrapolated surface row: the interior fluid neighbours
             for k in range(ptr[i], ptr[i + 1]):
-                j = idx[k]
-                if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
+                if _interior(idx[k], kind, dirichlet, depth):
                     c += 1
         elif not dirichlet[i]:
             for k in range(ptr[i], ptr[i + 1]):
@@ -86,8 +91,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             # depth ell below i) vanishes there, (ell + delta) p_i - delta p_bar = 0
             wsum = 0.0
             for k in range(ptr[i], ptr[i + 1]):
-                j = idx[k]
-                if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
+                if _interior(idx[k], kind, dirichlet, depth):
                     wsum += wij[k]
             cols[start] = r
             vals[start] = d_ref
@@ -95,7 +99,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             a = d_ref * delta / ((depth[i] + delta) * wsum) if wsum > 0.0 else 0.0
             for k in range(ptr[i], ptr[i + 1]):
                 j = idx[k]
-                if kind[j] == FLUID_KIND and not dirichlet[j] and depth[j] <= 0.0:
+                if _interior(j, kind, dirichlet, depth):
                     cols[m] = unknown[j]
                     vals[m] = -a * wij[k]
                     m += 1
@@ -124,10 +128,8 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
             if j == i:
                 continue
             diag += c
-            if dirichlet[i]:
+            if dirichlet[i] or dirichlet[j]:
                 continue
-            if dirichlet[j]:
-                continue  # p_j = 0
             # several dummies (and the wall particle itself) may fold into one wall
             # column: merge duplicates (a fluid column is never repeated)
             col = unknown[j]
