@@ -109,7 +109,7 @@ class SPH(_Section):
         description="div r below this is free surface whatever the scan says (0: off; at"
         " most free_surface_threshold, which caps it)",
     )
-    gradient: Literal["symmetric", "difference", "corrected", "hybrid"] = Field(
+    gradient: Literal["symmetric", "difference", "corrected", "hybrid", "consistent"] = Field(
         "symmetric",
         description="pressure gradient: eq. 15 (symmetric), sum V_b p_ba grad W (difference),"
         " the difference form renormalised (corrected, Bonet & Lok 1999), or eq. 15 inside"

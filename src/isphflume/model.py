@@ -43,9 +43,10 @@ from typing import Protocol
 import numpy as np
 
 from .particles import DUMMY, FLUID, WALL, Particles
+from .sph import consistent as cs
 from .sph import operators as op
 from .sph.freesurface import free_surface
-from .sph.kernel import alpha_d
+from .sph.kernel import alpha_d, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
 from .sph.ppe import PressureSolver, assemble
 from .sph.timestep import max_speed, time_step
@@ -83,6 +84,7 @@ class Physics:
     free_surface_direct: float = 1.5
     hydrostatic_correction: bool = True
     repulsion_cap: float = 2.0
+    surface_shift: bool = False
 
     @property
     def nu(self) -> float:
@@ -279,6 +281,20 @@ class Flume:
             depth = np.where(extrapolated, ell, 0.0)
             dirichlet = surface & ~extrapolated
 
+        consistent = ph.gradient == "consistent"
+        include = lmat = q = None
+        if consistent:
+            # one neighbour set for the gradient and the Laplacian: fluid, wet walls and
+            # their dummies (a dry wall's p = 0 is no extrapolation of the fluid's)
+            include = ~dry
+            lmat = cs.correction_matrix(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, include, cs.DET_MIN
+            )
+            q = cs.laplacian_correction(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, self.vol, ph.eta2, self.fluid,
+                include, *lmat,
+            )  # fmt: skip
+
         # 3. predictor (eq. 6): viscous (eq. 18) and gravity on fluid; walls prescribed
         u_n, w_n = pa.u.copy(), pa.w.copy()
         ax, az = op.viscous_acceleration(
@@ -307,7 +323,15 @@ class Flume:
             # depend on dt (Asai's form grows as 1/dt^2 when a step is shortened)
             csum = op.kernel_sum(nb.ptr, nb.idx, nb.wij, self.vol, self.active, alpha_d(ph.h))
             tau = np.sqrt(ph.h / max(ph.gravity, 1e-12))
-            source -= ph.density_correction * rho * (1.0 - csum) / (dt * tau)
+            rest = lattice_sum(ph.h / ph.dx) if consistent else 1.0
+            relax = ph.density_correction * rho * (rest - csum) / (dt * tau)
+            if consistent:
+                # the kernel sum measures density only on a full support: not on the
+                # surface nor within a support of it, where it is low for want of air
+                full = self.fluid & ~surface
+                full &= op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0
+                relax = np.where(full, relax, 0.0)
+            source -= relax
         # wall rows are Neumann rows: dp/dn from (g - a_wall), a_wall the paddle's
         accel_x = np.zeros(pa.n)
         accel_z = np.full(pa.n, -ph.gravity)
@@ -329,7 +353,7 @@ class Flume:
         a, rhs = assemble(
             nb, self.vol, pa.link, pa.kind, self.unknown, dirichlet, ph.eta2, source, offset,
             (accel_x, accel_z), rho, ph.h, (u_n, w_n), (self.normal_x, self.normal_z), dt,
-            depth, 0.5 * ph.dx,
+            depth, 0.5 * ph.dx, include, q,
         )  # fmt: skip
         lap("ppe_assembly")
         p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
@@ -374,8 +398,16 @@ class Flume:
             hx, hz = gradient(False, mask)
             return np.where(mask, hx, gx), np.where(mask, hz, gz)
 
-        gx, gz = gradient(ph.gradient not in ("difference", "corrected"), self.fluid)
-        if ph.rim_pressure == "neighbours" and ph.gradient == "symmetric":
+        if consistent:
+            gx, gz = cs.corrected_gradient(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, self.fluid, include,
+                *lmat,
+            )  # fmt: skip
+        else:
+            gx, gz = gradient(ph.gradient not in ("difference", "corrected"), self.fluid)
+        if consistent:
+            pass
+        elif ph.rim_pressure == "neighbours" and ph.gradient == "symmetric":
             # a particle the cone scan keeps interior although its support is truncated
             # (div r below the free-surface threshold) leaves its own pressure out of
             # eq. 15: sum_j V_j p_j grad W_ij, the symmetric and difference forms averaged.
@@ -399,9 +431,14 @@ class Flume:
                 # lets the surface layer fall at ~g/2, the renormalised difference form
                 gx, gz = difference_form_on(band, gx, gz)
             gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
-        if ph.surface_pressure_gradient == "mirrored" and ph.gradient in (
-            "symmetric",
-            "difference",
+        if (
+            not consistent
+            and ph.surface_pressure_gradient == "mirrored"
+            and ph.gradient
+            in (
+                "symmetric",
+                "difference",
+            )
         ):
             # a free-surface particle sees half a kernel support: eq. 15 there gives about
             # half the normal pressure gradient that holds it up (still water's top row
@@ -417,7 +454,7 @@ class Flume:
             g_n = gx * n_x + gz * n_z
             gx = gx + g_n * n_x
             gz = gz + g_n * n_z
-        if ph.surface_pressure_gradient == "interpolated":
+        if not consistent and ph.surface_pressure_gradient == "interpolated":
             # a free-surface particle sees half a kernel support: eq. 15 there gives about
             # half the pressure gradient that holds it up (still water's top row falls at
             # ~g/2); it takes instead the Shepard average of grad p on the fluid below it
@@ -474,6 +511,25 @@ class Flume:
                 grad_c[0], grad_c[1], self.fluid, shift_band,
                 ph.shifting * ph.h**2, 0.1 * ph.dx,
             )  # fmt: skip
+            if consistent and ph.surface_shift:
+                # the band: the part of the shift tangential to the surface (Lind et al.
+                # 2012), the normal smoothed over the surface particles of the support
+                band = self.fluid & shift_band
+                mx, mz, ok = op.shepard_average(nb.ptr, nb.idx, nb.wij, n_x, n_z, has_normal, band)
+                mx = np.where(has_normal, mx + n_x, mx)
+                mz = np.where(has_normal, mz + n_z, mz)
+                mn = np.hypot(mx, mz)
+                ok = band & (mn > 0)
+                mn = np.where(ok, mn, 1.0)
+                mx, mz = mx / mn, mz / mn
+                dcn = grad_c[0] * mx + grad_c[1] * mz
+                tx = -ph.shifting * ph.h**2 * (grad_c[0] - dcn * mx)
+                tz = -ph.shifting * ph.h**2 * (grad_c[1] - dcn * mz)
+                tm = np.hypot(tx, tz)
+                cap = 0.1 * ph.dx
+                scale = np.where(tm > cap, cap / np.maximum(tm, 1e-300), 1.0)
+                sx = np.where(ok, tx * scale, sx)
+                sz = np.where(ok, tz * scale, sz)
             # carry the velocity with the shift: u(r + dr) = u + dr . grad u
             gux, guz, gwx, gwz = op.velocity_gradient(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, self.fluid

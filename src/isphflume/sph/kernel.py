@@ -67,3 +67,13 @@ def kernel_derivative(r: np.ndarray, h: float) -> np.ndarray:
     q = np.asarray(r, dtype=float) / h
     a = 10.0 / (7.0 * np.pi * h**3)
     return a * np.where(q < 1.0, -3.0 * q + 2.25 * q**2, -0.75 * np.clip(2.0 - q, 0, None) ** 2)
+
+
+def lattice_sum(h_over_dx: float) -> float:
+    """sum_j V_j W_ij (the particle itself included) on a full square lattice of spacing
+    dx with h = h_over_dx dx: what the kernel sum of a particle with a full support reads
+    at rest (0.99995 at h = 1.3 dx, not 1), the reference of the density-invariant term."""
+    reach = int(np.ceil(SUPPORT * h_over_dx)) + 1
+    i = np.arange(-reach, reach + 1)
+    r = np.hypot(*np.meshgrid(i, i)).ravel()
+    return float(kernel(r, h_over_dx).sum())

@@ -77,8 +77,8 @@ def _row_counts(ptr, idx, link, kind, unknown, dirichlet, depth):
 
 @njit(cache=True, parallel=True)
 def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichlet, eta2,
-          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, depth, delta, rowptr, cols, vals,
-          rhs):  # fmt: skip
+          offset, gx, gz, un, wn, nx, nz, inv_dt, rho, d_ref, depth, delta, include, qx, qz,
+          rowptr, cols, vals, rhs):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         r = unknown[i]
@@ -121,8 +121,12 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
                 rn = nx[i] * xij[k] + nz[i] * zij[k]
                 shift += c * rho * (gx[i] * xij[k] + gz[i] * zij[k] + inv_dt * vn * rn)
             else:
-                # eq. 19, minus: c_ij = -2 V_j r_ij . grad W_ij / (r_ij^2 + eta^2)
+                if not include[jj]:
+                    continue  # a dry wall: no part of this fluid row's support
+                # eq. 19, minus: c_ij = -2 V_j r_ij . grad W_ij / (r_ij^2 + eta^2), less
+                # the consistent Laplacian's first-order correction (sph.consistent)
                 c = -2.0 * vol[jj] * rij2[k] * fij[k] / (rij2[k] + eta2)
+                c -= vol[jj] * fij[k] * (qx[i] * xij[k] + qz[i] * zij[k])
                 shift += c * offset[jj]  # a dummy's known excess over its wall's pressure
             j = link[jj]
             if j == i:
@@ -164,7 +168,7 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
 
 def assemble(
     nb, vol, link, kind, unknown, dirichlet, eta2, source, offset, accel, rho, h,
-    velocity=None, normal=None, dt=np.inf, depth=None, delta=0.0,
+    velocity=None, normal=None, dt=np.inf, depth=None, delta=0.0, include=None, q=None,
 ):  # fmt: skip
     """The PPE matrix A and right-hand side b over the unknowns ``unknown[i] >= 0``.
 
@@ -178,12 +182,19 @@ def assemble(
              Dirichlet but p = 0 extrapolated to the surface delta (m) beyond it from its
              interior fluid neighbours, whose Shepard mean lies ell (m) below it
              (:func:`~isphflume.sph.operators.surface_depth`); 0 elsewhere
+    include, q : the consistent scheme (:mod:`.consistent`): which neighbours enter a
+             fluid row (all when None) and each row's first-order correction q_i (1/m;
+             eq. 19's plain rows when None)
     """
     n = nb.ptr.size - 1
     if depth is None:
         depth = np.zeros(n)
     if np.any(dirichlet & (depth > 0.0)):
         raise ValueError("a particle cannot have both a Dirichlet and an extrapolated row")
+    if include is None:
+        include = np.ones(n, dtype=np.bool_)
+    if q is None:
+        q = (np.zeros(n), np.zeros(n))
     if velocity is None:
         velocity = (np.zeros(n), np.zeros(n))
     if normal is None:
@@ -200,7 +211,7 @@ def assemble(
     d_ref = 40.0 / (7.0 * h * h)  # sum_j c_ij of a full support: 4 pi alpha_D h^2 / h^2
     _fill(nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, nb.wij, vol, link, kind, unknown,
           dirichlet, eta2, offset, accel[0], accel[1], velocity[0], velocity[1], normal[0], normal[1],
-          1.0 / dt, rho, d_ref, depth, delta, rowptr, cols, vals, rhs)  # fmt: skip
+          1.0 / dt, rho, d_ref, depth, delta, include, q[0], q[1], rowptr, cols, vals, rhs)  # fmt: skip
     a = sp.csr_matrix((n_unknown, n_unknown))
     # int64 indices kept as they are (scipy's constructor would copy them to int32, and
     # the numba solver's loops run faster over int64)

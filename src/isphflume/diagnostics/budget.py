@@ -1,0 +1,46 @@
+"""The fluid's energy and volume budget: is a wave decaying, growing, or being fed?
+
+Per unit width of the 2-D flume (J/m and m^2), for fluid particles of area V = dx^2 and
+mass m = rho V:
+
+- kinetic energy   E_k = sum_i m u_i^2 / 2
+- potential energy E_p = sum_i m g z_i, reported from the start's value (E_p - E_p(0))
+- total            E = E_k + E_p - E_p(0); with the paddle's work W (the work its
+                   pressure did on the fluid, :attr:`isphflume.model.Flume.paddle_work`)
+                   E - W is what the scheme dissipated (< 0) or created (> 0)
+- volume           sum_i V_i with V_i = dx^2 sum_0 / sum_j V_j W_ij on particles with a full
+                   kernel support (no free-surface neighbour), sum_0 the kernel sum of a
+                   full lattice (:func:`isphflume.sph.kernel.lattice_sum`), and dx^2 on the
+                   surface band, where the kernel sum measures the missing air, not density.
+                   A projection that compresses the bulk shows here as a volume loss.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..sph import operators as op
+from ..sph.kernel import alpha_d, lattice_sum
+from ..sph.neighbours import find_neighbours
+
+
+def budget(flume) -> dict[str, float]:
+    """Kinetic, potential (absolute) and volume of the fluid now: see the module doc."""
+    pa, ph = flume.particles, flume.physics
+    f = flume.fluid
+    mass = ph.density * ph.dx**2
+    kinetic = 0.5 * mass * float(np.sum(pa.u[f] ** 2 + pa.w[f] ** 2))
+    potential = mass * ph.gravity * float(np.sum(pa.z[f]))
+    volume = float(f.sum()) * ph.dx**2
+    surface = pa.free_surface
+    if flume.steps > 0 and f.any():  # at t = 0 the fluid is the lattice: n dx^2
+        nb = find_neighbours(pa.x, pa.z, flume.active, ph.h)
+        csum = op.kernel_sum(nb.ptr, nb.idx, nb.wij, flume.vol, flume.active, alpha_d(ph.h))
+        full = f & ~surface & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0)
+        rest = lattice_sum(ph.h / ph.dx)
+        ratio = np.where(full, rest / np.where(full, csum, 1.0), 1.0)
+        volume = float(np.sum(ratio[f])) * ph.dx**2
+    return {"kinetic": kinetic, "potential": potential, "volume": volume}
+
+
+__all__ = ["budget"]

@@ -1,0 +1,167 @@
+"""The consistent operator pair: a gradient and a Laplacian exact for linear fields on
+any support, the truncated ones under the free surface and at wall corners included.
+
+Eq. 15's gradient and eq. 19's Laplacian are exact for a linear field only where the
+kernel support is full and symmetric.  Under the free surface, in the corner between
+the surface and a wall, and next to a dry wall (which is left out of the support: its
+pressure is no extrapolation of the fluid's), neither is: a hydrostatic pressure is
+then not a solution of the discrete PPE, and its discrete gradient does not balance
+gravity.  Still water is no discrete equilibrium, and a long tank's surface roughens
+from those places.
+
+Over one neighbour set S_i (fluid, wet walls and their dummies):
+
+- the gradient with kernel-gradient correction (Bonet & Lok 1999; Khayyer & Gotoh's
+  KGC), G_i p = L_i sum_{j in S_i} V_j (p_j - p_i) grad_i W_ij, with
+  L_i = M_i^-1, M_i = sum_j V_j r_ji (x) grad_i W_ij; exact for a linear p;
+- the Laplacian of eq. 19 with its first-order error removed (after Schwaiger 2008 and
+  Fatehi & Manzari 2011):
+  lap_i p = sum_j c_ij (p_j - p_i) - b_i . G_i p, b_i = sum_j c_ij r_ji,
+  c_ij = -2 V_j r_ij . grad_i W_ij / (r_ij^2 + eta^2) (eq. 19's coefficient, >= 0);
+  zero for a linear p on any support.  Since G_i p reads only i's own neighbours, the
+  row keeps eq. 19's stencil: its coefficients are c_ij - V_j F_ij (q_i . r_ij),
+  q_i = L_i^T b_i (see :func:`laplacian_correction` and :mod:`.ppe`).
+
+With both (and a surface condition and wall rows exact for a linear field, as the
+extrapolated surface rows and the walls' Neumann rows are), the hydrostatic pressure is
+the discrete PPE's solution and its discrete gradient is exactly rho g: a still tank is
+a discrete equilibrium whatever its particle arrangement near the walls and surface.
+
+Units: SI; L is dimensionless, q in 1/m^2 (c_ij r_ij, c in 1/m^2... times m).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+#: a moment matrix with det(M) below this (a full support has det ~ 1, a flat free
+#: surface ~ 0.5, the corner between a surface and a wall ~ 0.25) is too degenerate to
+#: invert: a splash of a few particles.  Such a particle keeps L = I.
+DET_MIN = 0.05
+
+
+@njit(cache=True, parallel=True)
+def correction_matrix(ptr, idx, xij, zij, fij, vol, mask, include, det_min):
+    """L_i = M_i^-1 over the neighbours j with ``include[j]``, for i in ``mask``.
+
+    M_i = sum_j V_j r_ji (x) grad_i W_ij = -sum_j V_j F_ij r_ij (x) r_ij (symmetric).
+    Returned as (lxx, lxz, lzz) (L is symmetric); the identity outside ``mask`` and where
+    det M_i < det_min.
+    """
+    n = ptr.size - 1
+    lxx = np.ones(n)
+    lxz = np.zeros(n)
+    lzz = np.ones(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        sxx = 0.0
+        sxz = 0.0
+        szz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if not include[j]:
+                continue
+            c = -vol[j] * fij[k]
+            sxx += c * xij[k] * xij[k]
+            sxz += c * xij[k] * zij[k]
+            szz += c * zij[k] * zij[k]
+        det = sxx * szz - sxz * sxz
+        if det < det_min or sxx <= 0.0:
+            continue
+        lxx[i] = szz / det
+        lxz[i] = -sxz / det
+        lzz[i] = sxx / det
+    return lxx, lxz, lzz
+
+
+@njit(cache=True, parallel=True)
+def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, lxz, lzz):
+    """G_i a = L_i sum_{j: include[j]} V_j (ad_j - a_i) grad_i W_ij on ``mask``.
+
+    ``ad[j]`` is the value neighbour j carries (a dummy's pressure is its wall's plus
+    its hydrostatic offset); ``a[i]`` the particle's own.  Units of a per metre.
+    """
+    n = ptr.size - 1
+    gx = np.zeros(n)
+    gz = np.zeros(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if not include[j]:
+                continue
+            c = vol[j] * (ad[j] - a[i]) * fij[k]
+            sx += c * xij[k]
+            sz += c * zij[k]
+        gx[i] = lxx[i] * sx + lxz[i] * sz
+        gz[i] = lxz[i] * sx + lzz[i] * sz
+    return gx, gz
+
+
+@njit(cache=True, parallel=True)
+def laplacian_correction(ptr, idx, xij, zij, rij2, fij, vol, eta2, mask, include, lxx, lxz, lzz):
+    """q_i = L_i^T b_i, b_i = sum_{j: include[j]} c_ij r_ji, for i in ``mask`` (1/m).
+
+    With it the consistent Laplacian's coefficient of (p_i - p_j) in row i is
+    c_ij - V_j F_ij (q_i . r_ij): zero lap for a linear field on any support.  b_i (and
+    q_i) vanish on a full, symmetric support, where the row is eq. 19's.
+    """
+    n = ptr.size - 1
+    qx = np.zeros(n)
+    qz = np.zeros(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        bx = 0.0
+        bz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if not include[j]:
+                continue
+            c = -2.0 * vol[j] * rij2[k] * fij[k] / (rij2[k] + eta2)
+            bx -= c * xij[k]  # r_ji = -r_ij
+            bz -= c * zij[k]
+        qx[i] = lxx[i] * bx + lxz[i] * bz
+        qz[i] = lxz[i] * bx + lzz[i] * bz
+    return qx, qz
+
+
+def consistent_laplacian(ptr, idx, xij, zij, rij2, fij, vol, p, pd, eta2, mask, include, L, q):
+    """lap_i p = sum_j (c_ij - V_j F_ij q_i . r_ij)(pd_j - p_i) over included j (Pa/m^2):
+    what a PPE row of the consistent scheme applies (for tests; the PPE assembles it)."""
+    return _consistent_laplacian(
+        ptr, idx, xij, zij, rij2, fij, vol, p, pd, eta2, mask, include, q[0], q[1]
+    )
+
+
+@njit(cache=True, parallel=True)
+def _consistent_laplacian(ptr, idx, xij, zij, rij2, fij, vol, p, pd, eta2, mask, include, qx, qz):
+    n = ptr.size - 1
+    out = np.zeros(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        s = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if not include[j]:
+                continue
+            c = -2.0 * vol[j] * rij2[k] * fij[k] / (rij2[k] + eta2)
+            c -= vol[j] * fij[k] * (qx[i] * xij[k] + qz[i] * zij[k])
+            s += c * (pd[j] - p[i])
+        out[i] = s
+    return out
+
+
+__all__ = [
+    "DET_MIN",
+    "consistent_laplacian",
+    "correction_matrix",
+    "corrected_gradient",
+    "laplacian_correction",
+]
