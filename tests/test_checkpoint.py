@@ -137,19 +137,30 @@ def test_interrupted_twice_still_matches(tmp_path, solitary_reference):
     _same_particles(tmp_path, reference)
 
 
-def test_a_write_that_dies_leaves_the_last_good_checkpoint(tmp_path, monkeypatch):
-    ckpt.save_checkpoint(tmp_path, {"flume": {"time": 1.0}})
+@pytest.mark.parametrize("dies_at", [1, 2])  # in the .npz's write, in the .json's
+def test_a_write_that_dies_leaves_the_last_good_checkpoint(tmp_path, monkeypatch, dies_at):
+    from isphflume.output import files
 
-    def dies(obj, f, protocol=None):
-        f.write(b"half a pickle")
-        raise KeyboardInterrupt  # killed in the middle of the write
+    ckpt.save_checkpoint(tmp_path, {"flume": {"time": 1.0, "x": np.arange(3.0)}})
+    calls = []
 
-    monkeypatch.setattr(ckpt.pickle, "dump", dies)
+    def dies(fd):
+        calls.append(fd)
+        if len(calls) == dies_at:
+            os.write(fd, b"half a file")
+            raise KeyboardInterrupt  # killed in the middle of the write
+
+    monkeypatch.setattr(files.os, "fsync", dies)
     with pytest.raises(KeyboardInterrupt):
-        ckpt.save_checkpoint(tmp_path, {"flume": {"time": 2.0}})
+        ckpt.save_checkpoint(tmp_path, {"flume": {"time": 2.0, "x": np.arange(4.0)}})
     monkeypatch.undo()
-    assert ckpt.load_checkpoint(tmp_path)["flume"]["time"] == 1.0
+    state = ckpt.load_checkpoint(tmp_path)
+    assert state["flume"]["time"] == 1.0 and state["flume"]["x"].tolist() == [0.0, 1.0, 2.0]
     assert not list(tmp_path.glob(".checkpoint*.tmp"))
+    ckpt.save_checkpoint(tmp_path, {"flume": {"time": 3.0}})  # the next one tidies up
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        p.name for p in ckpt.checkpoint_files(tmp_path)
+    )
 
 
 def test_no_or_broken_checkpoint_is_a_clear_error(tmp_path):
@@ -168,7 +179,8 @@ def test_resume_refuses_a_checkpoint_of_another_case(tmp_path, solitary_referenc
     reference, _ = solitary_reference
     folder = tmp_path / "run"
     folder.mkdir()
-    (folder / ckpt.CHECKPOINT_NAME).write_bytes((reference / ckpt.CHECKPOINT_NAME).read_bytes())
+    for path in ckpt.checkpoint_files(reference):
+        (folder / path.name).write_bytes(path.read_bytes())
     (folder / "case.toml").write_text(
         (reference / "case.toml").read_text().replace("end = 1.2", "end = 1.3")
     )
@@ -362,8 +374,8 @@ def test_resume_refuses_a_checkpoint_of_another_build(tmp_path, solitary_referen
     reference, _ = solitary_reference
     folder = tmp_path / "run"
     folder.mkdir()
-    for name in (ckpt.CHECKPOINT_NAME, "case.toml"):
-        (folder / name).write_bytes((reference / name).read_bytes())
+    for path in [*ckpt.checkpoint_files(reference), reference / "case.toml"]:
+        (folder / path.name).write_bytes(path.read_bytes())
     import isphflume.simulation as simulation
 
     monkeypatch.setattr(simulation, "_CODE_ID", "0123456789ab")
