@@ -473,6 +473,8 @@ class _Run:
                 status, reason = "failed", f"step {fl.steps + 1}, t = {fl.time:.5g} s: {err}"
             except SimulationError as err:
                 status, reason = "failed", str(err)
+            except OSError as err:  # a write failed (full disk, permission): see _fault
+                status, reason = "failed", _fault(err, fl)
             except RunInterrupted as err:
                 log.warning(
                     "stopped by %s at t = %.6g s (step %d) with a checkpoint; resume with:"
@@ -493,17 +495,39 @@ class _Run:
                     },
                 )
                 raise err from None
-        summary = self.summary(status, reason, wall())
-        if status == "failed":
-            summary["last_checkpoint_time"] = self._checkpoint_time()
-        write_json_atomic(self.folder / "summary.json", summary)
-        if out.figures:
-            try:
-                from .plots import flume as flume_plots
+        try:
+            summary = self.summary(status, reason, wall())
+            if status == "failed":
+                summary["last_checkpoint_time"] = self._checkpoint_time()
+                summary["resumable"] = reason.startswith(_FAULT)
+            write_json_atomic(self.folder / "summary.json", summary)
+            if out.figures:
+                try:
+                    from .plots import flume as flume_plots
 
-                flume_plots.figures(case, fl, summary, self.folder / "figures")
-            except Exception as err:  # a figure must never lose a run
-                log.warning("figures failed: %s", err)
+                    flume_plots.figures(case, fl, summary, self.folder / "figures")
+                except OSError as err:
+                    raise _write_error(err, self.folder / "figures") from err
+                except Exception as err:  # a figure's own bug must never lose a run
+                    log.warning("figures failed: %s", err)
+        except OSError as err:  # gauges.csv, summary.json or a figure could not be written
+            status, reason = "failed", _fault(err, fl)
+            summary = {
+                "case": case.name,
+                "kind": case.kind,
+                "status": status,
+                "reason": reason,
+                "time": fl.time,
+                "steps": fl.steps,
+                "wall_seconds": wall(),
+                "resumed": self.resumed_from is not None,
+                "last_checkpoint_time": self._checkpoint_time(),
+                "resumable": True,
+            }
+            try:
+                write_json_atomic(self.folder / "summary.json", summary)
+            except OSError as again:
+                log.error("summary.json not written: %s", _write_error(again, "summary.json"))
         log.info("%s after %d steps, %.1f s", status, fl.steps, summary["wall_seconds"])
         if status == "failed":
             log.error("run failed: %s", reason)
@@ -746,6 +770,26 @@ class SolitaryProbe:
         from .output.files import write_text_atomic
 
         write_text_atomic(path, head + "\n" + body + "\n")
+
+
+# A run's reason when a write failed starts with this; such a run can be resumed (its
+# last good checkpoint is intact) once the cause (a full disk, a permission) is fixed.
+_FAULT = "output not written"
+
+
+def _write_error(err: OSError, default: str | Path) -> OSError:
+    from .output.files import write_error
+
+    return write_error(getattr(err, "filename", None) or default, err)
+
+
+def _fault(err: OSError, fl: Flume) -> str:
+    """The one-line reason of a run stopped by a failed write (it names the file)."""
+    err = _write_error(err, "?")
+    return (
+        f"{_FAULT} at step {fl.steps}, t = {fl.time:.5g} s: {err}; the last good checkpoint"
+        " is kept: free the space or fix the permission, then resume"
+    )
 
 
 def _land(dt: float, gap: float) -> float:

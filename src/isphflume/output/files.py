@@ -3,7 +3,9 @@
 Every writer here writes to a temporary file in the destination folder, flushes and
 fsyncs it, then renames it over the destination (``os.replace`` is atomic on POSIX and
 Windows when both paths are on the same file system).  A run killed mid-write leaves
-either the old file or the new one, never a truncated one.
+either the old file or the new one, never a truncated one.  A write that fails (a full
+disk, a permission, a read-only file system) raises :class:`OutputWriteError`, an
+``OSError`` whose message is one line naming the destination file.
 """
 
 from __future__ import annotations
@@ -18,7 +20,40 @@ from typing import IO, Any
 
 import numpy as np
 
-__all__ = ["read_json", "to_jsonable", "write_atomic", "write_json_atomic", "write_text_atomic"]
+__all__ = [
+    "OutputWriteError",
+    "read_json",
+    "to_jsonable",
+    "write_atomic",
+    "write_error",
+    "write_json_atomic",
+    "write_text_atomic",
+]
+
+
+class OutputWriteError(OSError):
+    """A run output could not be written: ``path`` is the file, ``errno`` and
+    ``strerror`` are the cause's; ``str()`` is one line, "cannot write 'PATH': why"."""
+
+    def __init__(self, path: str | Path, cause: OSError) -> None:
+        super().__init__(cause.errno, cause.strerror or str(cause))
+        self.path = Path(path)
+        self.filename = str(path)
+
+    def __str__(self) -> str:
+        return f"cannot write '{self.path}': {self.strerror}"
+
+    def __reduce__(self):  # picklable (a Dask task's error travels pickled)
+        return (_rebuild, (str(self.path), self.errno, self.strerror))
+
+
+def _rebuild(path: str, errno: int | None, strerror: str | None) -> OutputWriteError:
+    return OutputWriteError(path, OSError(errno, strerror))
+
+
+def write_error(path: str | Path, err: OSError) -> OutputWriteError:
+    """``err`` as an :class:`OutputWriteError` naming ``path`` (unchanged if it is one)."""
+    return err if isinstance(err, OutputWriteError) else OutputWriteError(path, err)
 
 
 def write_atomic(path: str | Path, write: Callable[[IO], None], binary: bool = False) -> Path:
@@ -26,7 +61,10 @@ def write_atomic(path: str | Path, write: Callable[[IO], None], binary: bool = F
     ``path`` (a 0644 file); return the path.  Killed at any moment, it leaves the old file
     or the new one, and no temporary file if it can help it."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as err:
+        raise write_error(path, err) from err
     try:
         mode = "wb" if binary else "w"
         kwargs = {} if binary else {"encoding": "utf-8", "newline": "\n"}
@@ -36,12 +74,14 @@ def write_atomic(path: str | Path, write: Callable[[IO], None], binary: bool = F
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         # Includes KeyboardInterrupt: leave no temporary file behind.
         try:
             os.unlink(tmp)
-        except FileNotFoundError:
+        except OSError:
             pass
+        if isinstance(err, OSError):
+            raise write_error(path, err) from err
         raise
     return path
 

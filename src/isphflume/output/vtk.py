@@ -26,7 +26,7 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from isphflume.output.files import write_text_atomic
+from isphflume.output.files import write_error, write_text_atomic
 from isphflume.particles import Particles
 
 __all__ = ["VtkSeries", "read_pvd", "read_vtu"]
@@ -95,6 +95,8 @@ class VtkSeries:
         try:
             meshio.write(tmp, mesh, file_format="vtu", binary=True, compression=self.compression)
             os.replace(tmp, path)
+        except OSError as err:  # a full disk, a permission: one line naming the file
+            raise write_error(path, err) from err
         finally:
             if tmp.exists():
                 tmp.unlink()
