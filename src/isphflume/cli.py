@@ -9,7 +9,13 @@ Errors a person can fix (a bad case, a bad --set, a run folder in the way) are o
 ``error: ...`` on stderr with exit code 2, like click's own usage errors, and are found
 before anything is written.  A run interrupted with Ctrl-C exits 130 and says where its
 folder is; SIGINT or SIGTERM first writes a checkpoint that ``--resume`` continues from.
-A run that fails logs the traceback to its ``run.log`` and exits 1.
+A run that fails logs the traceback to its ``run.log`` and exits 1; so does one stopped
+by a failed write (a full disk, a permission: ``error: run failed: ...`` names the file),
+which ``--resume`` continues from its last good checkpoint once the cause is fixed.
+
+One process writes to a run folder at a time: ``run`` and ``--resume`` take its
+``run.lock`` (:mod:`isphflume.output.lock`) and refuse, with one ``error:`` line and exit
+code 2, a folder another live process holds, or one they cannot write to.
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ import typer
 from isphflume import __version__
 from isphflume.config import CaseError, builtin_cases, load_case, to_toml
 from isphflume.output.files import write_text_atomic
-from isphflume.output.runfolder import RunFolderError, prepare_run_folder, setup_log
+from isphflume.output.runfolder import RunFolderError, open_run_folder, setup_log
 from isphflume.progress import RunProgress
 
 __all__ = ["app", "main"]
@@ -141,32 +147,45 @@ def run(
     except ImportError as err:
         raise _fail(f"the solver cannot be loaded ({err})", code=1) from None
     try:
-        folder = prepare_run_folder(out, resolved.name, force=force)
+        folder, lock = open_run_folder(out, resolved.name, force=force)
     except RunFolderError as err:
         raise _fail(str(err)) from None
     except OSError as err:
         raise _fail(f"cannot create the run folder: {err}") from None
 
-    try:
-        write_text_atomic(folder / "case.toml", to_toml(resolved))
-        logger = setup_log(folder)
-    except OSError as err:
-        raise _fail(f"cannot write to the run folder '{folder}': {err}", code=1) from None
-    logger.info("isphflume %s: case '%s' (%s) in %s", __version__, resolved.name, case, folder)
-    if sets:
-        logger.info("overrides: %s", " ".join(sets))
-    _execute(lambda progress: run_simulation(resolved, folder, progress, logger),
-             folder, resolved.time.end, quiet, logger)  # fmt: skip
+    with lock:
+        try:
+            write_text_atomic(folder / "case.toml", to_toml(resolved))
+            logger = setup_log(folder)
+        except OSError as err:
+            raise _fail(f"cannot write to the run folder '{folder}': {err}", code=1) from None
+        logger.info("isphflume %s: case '%s' (%s) in %s", __version__, resolved.name, case, folder)
+        if sets:
+            logger.info("overrides: %s", " ".join(sets))
+        _execute(lambda progress: run_simulation(resolved, folder, progress, logger),
+                 folder, resolved.time.end, quiet, logger)  # fmt: skip
 
 
 def _resume(folder: Path, quiet: bool) -> None:
+    from isphflume.output.lock import RunFolderNotWritable, RunLock, RunLockedError
+
+    if not folder.is_dir():
+        raise _fail(f"--resume '{folder}' is not a folder")
+    lock = RunLock(folder)
+    try:
+        lock.acquire()
+    except (RunLockedError, RunFolderNotWritable) as err:
+        raise _fail(f"cannot resume '{folder}': {err}") from None
+    with lock:
+        _resume_locked(folder, quiet)
+
+
+def _resume_locked(folder: Path, quiet: bool) -> None:
     from isphflume.output.checkpoint import CheckpointError
     from isphflume.output.files import read_json
     from isphflume.simulation import resumable
     from isphflume.simulation import resume as resume_simulation
 
-    if not folder.is_dir():
-        raise _fail(f"--resume '{folder}' is not a folder")
     try:
         previous = read_json(folder / "summary.json")
     except (OSError, ValueError):
@@ -175,7 +194,7 @@ def _resume(folder: Path, quiet: bool) -> None:
     if status == "completed":
         typer.echo(f"run in '{folder}' already completed; nothing to resume")
         return
-    if status == "failed":
+    if status == "failed" and not previous.get("resumable"):
         raise _fail(
             f"the run in '{folder}' failed ({previous.get('reason')}); resuming from its last"
             f" checkpoint (t = {previous.get('last_checkpoint_time')} s) would repeat the"

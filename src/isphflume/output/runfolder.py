@@ -4,6 +4,8 @@ A run folder holds ``case.toml``, ``summary.json``, ``run.log``, ``*.vtu``/``*.p
 ``figures/`` and checkpoints.  :func:`prepare_run_folder` never silently mixes two runs
 in one folder: an existing non-empty folder is refused unless ``force=True``, and even
 then only files a run writes are removed; anything else in it is left alone.
+:func:`open_run_folder` does the same under the folder's lock (:mod:`.lock`): one writer
+per run folder, and a folder that cannot be written to is refused before anything runs.
 """
 
 from __future__ import annotations
@@ -13,7 +15,15 @@ import shutil
 from datetime import datetime
 from pathlib import Path
 
-__all__ = ["RUN_OUTPUTS", "RunFolderError", "prepare_run_folder", "setup_log"]
+from .lock import LOCK_NAME, RunFolderNotWritable, RunLock, RunLockedError
+
+__all__ = [
+    "RUN_OUTPUTS",
+    "RunFolderError",
+    "open_run_folder",
+    "prepare_run_folder",
+    "setup_log",
+]
 
 # Glob patterns of what a run writes; --force removes these and nothing else.
 RUN_OUTPUTS = (
@@ -56,7 +66,7 @@ def prepare_run_folder(out: str | Path | None, case_name: str, force: bool = Fal
     folder = Path(out)
     if folder.exists() and not folder.is_dir():
         raise RunFolderError(f"--out '{folder}' is a file, not a folder; pick another --out")
-    if folder.is_dir() and any(folder.iterdir()):
+    if folder.is_dir() and any(p.name != LOCK_NAME for p in folder.iterdir()):
         if not force:
             raise RunFolderError(
                 f"run folder '{folder}' already exists and is not empty;"
@@ -65,6 +75,39 @@ def prepare_run_folder(out: str | Path | None, case_name: str, force: bool = Fal
         _remove_run_outputs(folder)
     folder.mkdir(parents=True, exist_ok=True)
     return folder
+
+
+def open_run_folder(
+    out: str | Path | None, case_name: str, force: bool = False
+) -> tuple[Path, RunLock]:
+    """:func:`prepare_run_folder` under the folder's lock; return the folder and the lock
+    (held: release it when the run ends).  :class:`RunFolderError` (one line) when the
+    folder is in the way, is locked by a live run (``run.lock``, whose stale copy from a
+    dead process on this host is taken over), cannot be created or cannot be written to.
+    The lock is taken before ``force`` removes anything, so a live run is never cleared."""
+    if out is None:
+        folder = prepare_run_folder(None, case_name)
+    else:
+        folder = Path(out)
+        if folder.exists() and not folder.is_dir():
+            raise RunFolderError(f"--out '{folder}' is a file, not a folder; pick another --out")
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise RunFolderError(
+                f"cannot create the run folder '{folder}': {err.strerror or err}"
+            ) from None
+    lock = RunLock(folder)
+    try:
+        lock.acquire()
+    except (RunLockedError, RunFolderNotWritable) as err:
+        raise RunFolderError(str(err)) from None
+    try:
+        prepare_run_folder(folder, case_name, force=force)
+    except BaseException:
+        lock.release()
+        raise
+    return folder, lock
 
 
 def _remove_run_outputs(folder: Path) -> None:
