@@ -29,7 +29,13 @@ Repeating a sweep in the same folder skips every run whose ``summary.json`` says
 ``completed`` *and* whose ``case.toml`` is the combination's resolved case, character for
 character; a run whose ``case.toml`` differs (a changed ``--set``, or defaults changed by a
 new version) is run again, and the sweep says so on its progress stream and in that run's
-``run.log``.  Failed and unfinished runs are run again.  Runs in ``runs/`` that are not
+``run.log``.  An unfinished run of the same case (stopped, killed, or failed by a write
+that failed) continues from its last checkpoint (:func:`run_one`; its ``run.log`` says
+so), and so does a run whose Dask worker died: the scheduler resubmits the task
+(``distributed.scheduler.allowed-failures`` times, 3 by default) and the task finds the
+checkpoint the dead worker left; its stale ``run.lock`` is taken over when the new worker
+is on the same host (a lock from another host is refused, and the run reported failed
+with the lock's path).  Other failed runs are run again from t = 0.  Runs in ``runs/`` that are not
 part of the current sweep are left alone and are not in the table.
 
 The flume's decay coefficient is *measured*, never copied from theory: on the last
@@ -335,28 +341,46 @@ def run_one(
 ) -> dict[str, Any]:
     """Run one combination into ``folder``; the Dask task of a sweep.  Never raises.
 
-    Loads the case from its TOML text, clears the folder's earlier run outputs, writes
-    ``case.toml``, logs to ``folder/run.log`` (``note`` first, if given), runs
-    :func:`isphflume.simulation.run` with numba limited to this worker's share of the cores,
-    and returns ``{"name", "status", "reason", "folder", "wall_seconds"}`` (status
-    ``"completed"`` or ``"failed"``; reason: why it failed, one line; wall time in s).
+    Loads the case from its TOML text and takes the folder's ``run.lock``
+    (:mod:`isphflume.output.lock`; a folder a live process holds is a failed outcome, and
+    nothing is written there).  When the folder holds an unfinished run of this very case
+    (its ``case.toml`` is ``case_toml``, its ``summary.json`` is absent, ``interrupted``,
+    or ``failed`` by a failed write, and its checkpoint is usable: see
+    :func:`isphflume.simulation.resumable`), the run continues from that checkpoint
+    (:func:`isphflume.simulation.resume`; its ``run.log`` says so); this is also what a
+    task resubmitted after its Dask worker died does.  Otherwise it clears the folder's
+    earlier run outputs, writes ``case.toml`` and runs :func:`isphflume.simulation.run`.
+    It logs to ``folder/run.log`` (``note`` first, if given), limits numba to this
+    worker's share of the cores, and returns ``{"name", "status", "reason", "folder",
+    "wall_seconds", "resumed"}`` (status ``"completed"`` or ``"failed"``; reason: why it
+    failed, one line; wall time in s; resumed: the checkpoint's time, s, or None).
     A failure that left no ``summary.json`` (e.g. a geometry error before the first step)
     gets one with ``status: "failed"`` and the reason, so the folder says what happened.
     """
+    from isphflume.output.lock import RunLock, RunLockedError
+
     wall0 = _time.perf_counter()
     out: dict[str, Any] = {"name": name, "status": "failed", "reason": None, "folder": folder}
+    out["resumed"] = None
     logger: logging.Logger | None = None
+    lock: RunLock | None = None
     path = Path(folder)
     try:
         from isphflume.config import validate
         from isphflume.output.runfolder import prepare_run_folder
 
         case = validate(tomllib.loads(case_toml))
-        path = prepare_run_folder(path, case.name, force=True)
-        write_text_atomic(path / "case.toml", case_toml)
+        path.mkdir(parents=True, exist_ok=True)
+        lock = RunLock(path).acquire()
+        checked, why = _unfinished(path, case_toml)
+        if checked is None:
+            path = prepare_run_folder(path, case.name, force=True)
+            write_text_atomic(path / "case.toml", case_toml)
         logger = _run_logger(path, name)
         if note:
             logger.warning("%s", note)
+        if why:
+            logger.warning("%s", why)
         threads = _limit_numba_threads(threads_per_host)
         logger.info(
             "isphflume %s: sweep run '%s' in %s (pid %d, %d numba thread%s)",
@@ -367,13 +391,24 @@ def run_one(
             threads,
             "" if threads == 1 else "s",
         )
-        from isphflume.simulation import SimulationError, run
+        from isphflume.simulation import SimulationError, resume, run
 
         try:
-            summary = run(case, path, log=logger)
+            if checked is not None:
+                state = checked[1]["flume"]
+                out["resumed"] = float(state["time"])
+                logger.info(
+                    "sweep run '%s': continuing the unfinished run from its checkpoint"
+                    " at t = %.6g s (step %d)", name, state["time"], state["steps"],
+                )  # fmt: skip
+                summary = resume(path, log=logger, checked=checked)
+            else:
+                summary = run(case, path, log=logger)
             out["status"], out["reason"] = summary["status"], summary.get("reason")
         except SimulationError as err:
             out["reason"] = str(err)
+    except RunLockedError as err:  # another live process writes there: leave it alone
+        out["reason"] = " ".join(str(err).split())
     except BaseException as err:  # the task must report, never raise (KeyboardInterrupt too)
         out["reason"] = " ".join(f"{type(err).__name__}: {err}".split())
         if logger is not None:
@@ -388,8 +423,36 @@ def run_one(
             pass
     finally:
         _close_logger(logger)
+        if lock is not None:
+            lock.release()
     out["wall_seconds"] = _time.perf_counter() - wall0
     return out
+
+
+def _unfinished(path: Path, case_toml: str) -> tuple[Any, str | None]:
+    """``(resumable(path), None)`` when ``path`` holds an unfinished run of ``case_toml``
+    with a usable checkpoint; ``(None, why not)`` when it holds one whose checkpoint
+    cannot be used; ``(None, None)`` when there is nothing to continue."""
+    from isphflume.output.checkpoint import CHECKPOINT_NAME, LEGACY_NAME, CheckpointError
+    from isphflume.simulation import resumable
+
+    try:
+        if (path / "case.toml").read_text(encoding="utf-8") != case_toml:
+            return None, None
+    except OSError:
+        return None, None
+    summary = _read_summary(path)
+    status = summary.get("status")
+    if status == "completed" or (status == "failed" and not summary.get("resumable")):
+        return None, None
+    if not any((path / n).exists() for n in (CHECKPOINT_NAME, LEGACY_NAME)):
+        return None, None
+    try:
+        return resumable(path), None
+    except (CaseError, CheckpointError, OSError, ValueError) as err:
+        return None, " ".join(
+            f"the unfinished run here cannot be continued ({err}); it is run again from t = 0".split()
+        )
 
 
 # ----------------------------------------------------------------------------- skip logic
@@ -492,6 +555,8 @@ class SweepProgress:
     def finished(self, outcome: dict[str, Any]) -> None:
         name, wall = outcome["name"], outcome.get("wall_seconds")
         took = f" in {wall:.1f} s" if isinstance(wall, float) else ""
+        if isinstance(outcome.get("resumed"), float):
+            took += f" (continued from its checkpoint at t = {outcome['resumed']:.6g} s)"
         if outcome["status"] == "completed":
             self.counts["done"] += 1
             text = f"completed {name}{took}"
