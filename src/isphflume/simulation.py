@@ -474,7 +474,7 @@ class _Run:
             except SimulationError as err:
                 status, reason = "failed", str(err)
             except OSError as err:  # a write failed (full disk, permission): see _fault
-                status, reason = "failed", _fault(err, fl)
+                status, reason = "failed", _fault(err, fl, self.folder)
             except RunInterrupted as err:
                 log.warning(
                     "stopped by %s at t = %.6g s (step %d) with a checkpoint; resume with:"
@@ -511,7 +511,10 @@ class _Run:
                 except Exception as err:  # a figure's own bug must never lose a run
                     log.warning("figures failed: %s", err)
         except OSError as err:  # gauges.csv, summary.json or a figure could not be written
-            status, reason = "failed", _fault(err, fl)
+            if status == "failed":  # the first failure is the reason (the disk may be full)
+                log.error("%s", _write_error(err, self.folder))
+            else:
+                status, reason = "failed", _fault(err, fl, self.folder)
             summary = {
                 "case": case.name,
                 "kind": case.kind,
@@ -522,7 +525,7 @@ class _Run:
                 "wall_seconds": wall(),
                 "resumed": self.resumed_from is not None,
                 "last_checkpoint_time": self._checkpoint_time(),
-                "resumable": True,
+                "resumable": reason.startswith(_FAULT),
             }
             try:
                 write_json_atomic(self.folder / "summary.json", summary)
@@ -783,9 +786,9 @@ def _write_error(err: OSError, default: str | Path) -> OSError:
     return write_error(getattr(err, "filename", None) or default, err)
 
 
-def _fault(err: OSError, fl: Flume) -> str:
+def _fault(err: OSError, fl: Flume, folder: Path) -> str:
     """The one-line reason of a run stopped by a failed write (it names the file)."""
-    err = _write_error(err, "?")
+    err = _write_error(err, folder)
     return (
         f"{_FAULT} at step {fl.steps}, t = {fl.time:.5g} s: {err}; the last good checkpoint"
         " is kept: free the space or fix the permission, then resume"

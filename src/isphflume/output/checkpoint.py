@@ -6,8 +6,8 @@ A checkpoint is two files in the run folder:
 - ``checkpoint.json``: ``format`` (this module's :data:`FORMAT`), ``isphflume`` (the
   version that wrote it), ``time`` and ``steps`` (for a person reading it), ``arrays``
   (the name and sha256 of the ``.npz`` beside it), ``state`` (everything but the arrays,
-  see below) and ``sha256``: the sha256 of the canonical JSON text of ``arrays`` and
-  ``state`` (:func:`_canonical`), so a truncated or altered file is refused;
+  see below) and ``sha256``: the sha256 of the canonical JSON text (:func:`_canonical`)
+  of all the other entries, so a truncated or altered file is refused;
 - ``checkpoint-<16 hex digits>.npz``: every numpy array of the state, one named entry
   each, the name being the first 16 hex digits of the file's own sha256.  It is read with
   ``numpy.load(..., allow_pickle=False)``: an array of Python objects is refused.
@@ -234,6 +234,12 @@ def _canonical(payload: Any) -> str:
     return json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
+def _checksum(header: dict[str, Any]) -> str:
+    """sha256 of the canonical text of every entry of ``checkpoint.json`` but ``sha256``."""
+    payload = {k: v for k, v in header.items() if k != "sha256"}
+    return hashlib.sha256(_canonical(payload).encode()).hexdigest()
+
+
 def _no_constant(name: str) -> Any:
     raise ValueError(f"{name} is not strict JSON")
 
@@ -278,10 +284,11 @@ def save_checkpoint(folder: str | Path, state: dict[str, Any]) -> Path:
         "isphflume": __version__,
         "time": _plain(flume.get("time")) if isinstance(flume, dict) else None,
         "steps": _plain(flume.get("steps")) if isinstance(flume, dict) else None,
-        "sha256": hashlib.sha256(_canonical({"arrays": meta, "state": tree}).encode()).hexdigest(),
+        "sha256": None,
         "arrays": meta,
         "state": tree,
     }
+    header["sha256"] = _checksum(header)
     text = json.dumps(header, separators=(",", ":"), allow_nan=False) + "\n"
     path = write_atomic(folder / CHECKPOINT_NAME, lambda f: f.write(text))
     for old in folder.glob("checkpoint-*.npz"):  # the checkpoints this one replaces
@@ -317,7 +324,7 @@ def load_checkpoint(folder: str | Path) -> dict[str, Any]:
         )
     meta, tree = header.get("arrays"), header.get("state")
     try:
-        digest = hashlib.sha256(_canonical({"arrays": meta, "state": tree}).encode()).hexdigest()
+        digest = _checksum(header)
     except ValueError as err:
         raise CheckpointError(f"checkpoint '{path}' cannot be read: {err}") from None
     if digest != header.get("sha256"):
