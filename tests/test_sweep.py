@@ -397,3 +397,139 @@ def test_figures_draw_the_flume_points_over_the_theory(monkeypatch, tmp_path):
     assert line(decay_ax, "flume, behind crest") == ([0.4], [0.7])
     assert line(decay_ax, "beta h (exact F)")[1] == pytest.approx(EXACT_FROUDE[:4, 2])
     assert any("Byatt-Smith" in t.get_text() for t in figures[1].texts)  # the stars' source
+
+
+# ----------------------------------------------------------------------------- resuming
+
+# Keys of summary.json that differ between a resumed run and an uninterrupted one.
+RUN_ONLY = ("wall_seconds", "resumed")
+
+
+def _same_numbers(a: Path, b: Path) -> None:
+    from isphflume.output.checkpoint import load_checkpoint
+
+    sa = {k: v for k, v in _summary(a).items() if k not in RUN_ONLY}
+    sb = {k: v for k, v in _summary(b).items() if k not in RUN_ONLY}
+    assert sa == sb
+    pa, pb = (load_checkpoint(f)["flume"]["particles"] for f in (a, b))
+    assert all(np.array_equal(pa[k], pb[k]) for k in pa)
+
+
+def _interrupt_at(step: int):
+    import signal
+
+    def progress(info):
+        if info["step"] == step:
+            signal.raise_signal(signal.SIGINT)
+
+    return progress
+
+
+def test_run_one_continues_an_unfinished_run_and_leaves_a_locked_one_alone(tmp_path):
+    from isphflume.output.lock import RunLock
+    from isphflume.simulation import RunInterrupted, run
+
+    (spec,) = plan_sweep("solitary", TINY, [parse_vary("wave.epsilon=0.3")])
+    reference = tmp_path / "reference"
+    assert run_one(spec.name, spec.case_toml, str(reference))["status"] == "completed"
+    folder = tmp_path / spec.name
+    with pytest.raises(RunInterrupted):
+        run(spec.case, folder, progress=_interrupt_at(20))
+    stopped_at = _summary(folder)["time"]
+    with RunLock(folder):  # another live process writes there: nothing is touched
+        before = {p.name: p.read_bytes() for p in folder.iterdir() if p.name != "run.lock"}
+        out = run_one(spec.name, spec.case_toml, str(folder))
+        assert out["status"] == "failed" and "is in use by pid" in out["reason"]
+        assert {p.name: p.read_bytes() for p in folder.iterdir() if p.name != "run.lock"} == before
+    out = run_one(spec.name, spec.case_toml, str(folder))
+    assert out["status"] == "completed" and out["resumed"] == stopped_at > 0
+    log = (folder / "run.log").read_text()
+    assert "continuing the unfinished run from its checkpoint at t = " in log
+    assert "resumed from the checkpoint at t = " in log
+    _same_numbers(folder, reference)
+    assert not (folder / "run.lock").exists()
+
+    # an unfinished run whose checkpoint is damaged is run again from t = 0, and says why
+    with pytest.raises(RunInterrupted):
+        run(spec.case, folder, progress=_interrupt_at(20))
+    (folder / "checkpoint.json").write_text("{}")
+    out = run_one(spec.name, spec.case_toml, str(folder))
+    assert out["status"] == "completed" and out["resumed"] is None
+    assert "cannot be continued" in (folder / "run.log").read_text()
+    _same_numbers(folder, reference)
+
+
+def test_a_sweep_continues_an_unfinished_run_from_its_checkpoint(tmp_path, monkeypatch):
+    from isphflume.simulation import RunInterrupted, run
+
+    monkeypatch.setenv("NUMBA_NUM_THREADS", "1")  # the workers' numba: as this process's
+    specs = plan_sweep("solitary", TINY, [parse_vary("wave.epsilon=0.2,0.3")])
+    spec = specs[1]
+    reference = tmp_path / "reference"
+    assert run_one(spec.name, spec.case_toml, str(reference))["status"] == "completed"
+    out = tmp_path / "sweep"
+    folder = out / "runs" / spec.name
+    with pytest.raises(RunInterrupted):  # left unfinished at step 20 with a checkpoint
+        run(spec.case, folder, progress=_interrupt_at(20))
+    stopped_at = _summary(folder)["time"]
+    args = ["sweep", "solitary", *_sets(TINY), "--vary", "wave.epsilon=0.2,0.3"]
+    result = runner.invoke(app, [*args, "--workers", "1", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert f"(continued from its checkpoint at t = {stopped_at:.6g} s)" in result.stderr
+    assert "runs: 2 completed, 0 failed, 0 skipped" in result.stdout
+    log = (folder / "run.log").read_text()
+    assert f"continuing the unfinished run from its checkpoint at t = {stopped_at:.6g} s" in log
+    assert _summary(folder)["resumed"] is True
+    _same_numbers(folder, reference)
+    assert _summary(out / "runs" / specs[0].name)["resumed"] is False
+    rows = {r["name"]: r for r in _table(out)}
+    assert rows[spec.name]["status"] == "completed" and rows[spec.name]["flume_stroke_m"]
+
+
+def test_a_run_whose_worker_is_killed_continues_from_its_checkpoint(tmp_path):
+    """A real LocalCluster worker SIGKILLed in the middle of a run: Dask resubmits the
+    task, which takes over the dead worker's lock and continues from its checkpoint."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from isphflume.output.checkpoint import CheckpointError, load_checkpoint
+
+    tank = ["resolution.dx=0.02", "time.end=1.5", "output.vtk=false", "output.figures=false"]
+    vary = "output.checkpoint_interval=0.05"
+    (spec,) = plan_sweep("hydrostatic", tank, [parse_vary(vary)])
+    reference = tmp_path / "reference"
+    assert run_one(spec.name, spec.case_toml, str(reference))["status"] == "completed"
+    out = tmp_path / "sweep"
+    folder = out / "runs" / spec.name
+    cmd = [sys.executable, "-m", "isphflume.cli", "sweep", "hydrostatic", *_sets(tank)]
+    cmd += ["--vary", vary, "--workers", "1", "--out", str(out)]
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0, killed = time.monotonic(), None
+    try:
+        while killed is None:
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() - t0 < 120, "the run never got going"
+            try:
+                steps = load_checkpoint(folder)["flume"]["steps"]
+                pid = json.loads((folder / "run.lock").read_text())["pid"]
+            except (CheckpointError, OSError, ValueError, KeyError):
+                steps = 0
+            if steps >= 60:
+                os.kill(pid, signal.SIGKILL)
+                killed = steps
+            time.sleep(0.01)
+        stdout, stderr = proc.communicate(timeout=180)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, stderr
+    assert "runs: 1 completed, 0 failed, 0 skipped" in stdout
+    log = (folder / "run.log").read_text()
+    assert "continuing the unfinished run from its checkpoint at t = " in log
+    assert log.count(" numba thread") == 2  # two starts: the killed and the resubmitted
+    assert _summary(folder)["resumed"] is True
+    _same_numbers(folder, reference)

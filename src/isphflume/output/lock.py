@@ -39,7 +39,8 @@ class RunFolderNotWritable(OSError):
 
 
 def pid_alive(pid: int) -> bool:
-    """Whether a process ``pid`` exists on this host (a zombie counts as alive)."""
+    """Whether a process ``pid`` runs on this host (a zombie, killed but not yet reaped by
+    its parent, is dead: on Linux its state in ``/proc/PID/stat`` is ``Z``)."""
     if pid <= 0:
         return False
     try:
@@ -47,10 +48,14 @@ def pid_alive(pid: int) -> bool:
     except ProcessLookupError:
         return False
     except PermissionError:  # it exists, owned by someone else
-        return True
+        pass
     except OSError:
         return False
-    return True
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:  # no /proc (not Linux): os.kill's answer stands; on Linux: gone
+        return not Path("/proc/self").exists()
+    return stat.rsplit(")", 1)[-1].split()[0] not in ("Z", "X")
 
 
 class RunLock:
