@@ -374,6 +374,35 @@ def test_a_failed_write_fails_the_run_in_one_line_and_resume_matches(
     _same_run(folder, reference)
 
 
+def test_a_figure_that_cannot_be_written_fails_the_run_and_resume_draws_it(
+    tmp_path, reference, monkeypatch
+):
+    from matplotlib.figure import Figure
+
+    folder = tmp_path / "run"
+    sets = [s for s in TINY if not s.startswith("output.figures")] + ["output.figures=true"]
+    refused: list[str] = []
+    real = Figure.savefig
+
+    def full(self, path, *args, **kwargs):
+        if not refused:  # the first figure meets a full disk, mid-write: no file name
+            refused.append(str(path))
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(self, path, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", full)
+    result = runner.invoke(app, ["run", "solitary", *_sets(sets), "--out", str(folder), "-q"])
+    line = _one_error_line(result, code=1)
+    assert f"cannot write '{refused[0]}': No space left on device" in line, line
+    summary = _summary(folder)
+    assert summary["status"] == "failed" and summary["resumable"] is True
+    monkeypatch.undo()
+    result = runner.invoke(app, ["run", "--resume", str(folder), "-q"])
+    assert result.exit_code == 0, result.output
+    assert Path(refused[0]).read_bytes()[:4] == b"\x89PNG"
+    _same_run(folder, reference)  # the figures change no number
+
+
 def test_a_read_only_out_is_refused_before_anything_runs(tmp_path, monkeypatch):
     # the tests may run as root, whom chmod does not stop: the file system's answer
     # (EROFS) is injected where the run first writes into the folder, its lock

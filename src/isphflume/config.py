@@ -192,7 +192,9 @@ class Output(_Section):
         0.02, gt=0, description="simulated seconds between diagnostic samples"
     )
     checkpoint_interval: float = Field(
-        1.0, gt=0, description="simulated seconds between checkpoints (checkpoint.pkl)"
+        1.0,
+        gt=0,
+        description="simulated seconds between checkpoints (checkpoint.json and its .npz)",
     )
     checkpoint_wall: float = Field(
         120.0, gt=0, description="wall seconds after which a checkpoint is written anyway"

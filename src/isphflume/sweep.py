@@ -289,7 +289,9 @@ def _run_logger(folder: Path, name: str) -> logging.Logger:
     logger = logging.getLogger(f"isphflume.sweep.{name}.{uuid.uuid4().hex[:8]}")
     logger.setLevel(logging.INFO)
     logger.propagate = False
-    handler = logging.FileHandler(folder / "run.log", encoding="utf-8")
+    from isphflume.output.runfolder import QuietFileHandler
+
+    handler = QuietFileHandler(folder / "run.log", encoding="utf-8")
     handler.setFormatter(
         logging.Formatter("%(asctime)s %(levelname)s isphflume: %(message)s", "%Y-%m-%d %H:%M:%S")
     )

@@ -19,6 +19,7 @@ from .lock import LOCK_NAME, RunFolderNotWritable, RunLock, RunLockedError
 
 __all__ = [
     "RUN_OUTPUTS",
+    "QuietFileHandler",
     "RunFolderError",
     "open_run_folder",
     "prepare_run_folder",
@@ -119,6 +120,15 @@ def _remove_run_outputs(folder: Path) -> None:
                 path.unlink()
 
 
+class QuietFileHandler(logging.FileHandler):
+    """A FileHandler that drops a message it cannot write (a full disk, a file system
+    gone read-only) instead of printing a traceback on stderr: the run itself reports
+    the fault in one line."""
+
+    def handleError(self, record: logging.LogRecord) -> None:  # noqa: N802 (logging's name)
+        pass
+
+
 def setup_log(folder: str | Path, level: int = logging.INFO) -> logging.Logger:
     """The ``"isphflume"`` logger, writing to ``folder/run.log``.
 
@@ -131,7 +141,7 @@ def setup_log(folder: str | Path, level: int = logging.INFO) -> logging.Logger:
         if getattr(handler, "_isphflume_run_log", False):
             logger.removeHandler(handler)
             handler.close()
-    handler = logging.FileHandler(Path(folder) / "run.log", encoding="utf-8")
+    handler = QuietFileHandler(Path(folder) / "run.log", encoding="utf-8")
     handler.setFormatter(
         logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s", "%Y-%m-%d %H:%M:%S")
     )

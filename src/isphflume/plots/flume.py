@@ -25,10 +25,17 @@ __all__ = ["figures", "particles_figure", "hydrostatic_figure", "dambreak_figure
 
 
 def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    """Write ``fig`` to ``path``; a failed write is an OutputWriteError naming the file."""
+    from isphflume.output.files import write_error
+
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+    except OSError as err:  # a full disk, a permission
+        raise write_error(path, err) from err
+    finally:
+        plt.close(fig)
     return path
 
 
