@@ -472,7 +472,8 @@ def test_run_and_resume_into_a_locked_folder_are_refused(tmp_path, reference):
 
 def test_two_concurrent_runs_into_one_folder_one_runs(tmp_path):
     folder = tmp_path / "run"
-    tank = ["resolution.dx=0.02", "time.end=1.5", "output.vtk=false", "output.figures=false"]
+    # about 7 s (1200 steps): the second command needs 1-2 s to start and be refused
+    tank = ["resolution.dx=0.02", "time.end=6", "output.vtk=false", "output.figures=false"]
     cmd = [sys.executable, "-m", "isphflume.cli", "run", "hydrostatic", *_sets(tank)]
     cmd += ["--out", str(folder), "--quiet", "--force"]
     env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
