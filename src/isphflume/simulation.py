@@ -5,7 +5,10 @@ adaptive time step of eq. 20 (shortened to land exactly on snapshot times), writ
 ``.vtu`` snapshots and diagnostic samples on their schedules, checks every step for a
 blow-up, and ends by writing ``summary.json`` and the figures.  A run that fails writes
 ``summary.json`` with ``status: "failed"`` and the reason, keeps every file written
-before (and the last good checkpoint), and raises :class:`SimulationError`.
+before (and the last good checkpoint), and raises :class:`SimulationError`.  A write
+that fails (a full disk, a permission: an ``OSError``) fails the run the same way, with a
+reason naming the file and ``resumable: true`` in the summary: :func:`resume` continues it
+from the last good checkpoint once the cause is fixed.
 
 Checkpoints (:mod:`isphflume.output.checkpoint`) are written at t = 0, every
 ``output.checkpoint_interval`` simulated seconds, whenever ``output.checkpoint_wall``
