@@ -295,6 +295,26 @@ def test_an_altered_or_truncated_checkpoint_is_refused_in_one_line(
     assert not (folder / "summary.json").exists()  # nothing ran
 
 
+def test_a_well_formed_checkpoint_that_is_not_a_runs_state_is_refused_in_one_line(
+    tmp_path, reference
+):
+    from isphflume.simulation import code_id
+
+    folder = tmp_path / "run"
+    folder.mkdir()
+    text = (reference / "case.toml").read_text()
+    (folder / "case.toml").write_text(text)
+    ckpt.save_checkpoint(folder, {"code": code_id(), "case_toml": text, "flume": {"x": 1}})
+    line = _one_error_line(runner.invoke(app, ["run", "--resume", str(folder)]))
+    assert "its checkpoint does not hold a run's state (KeyError" in line
+    # JSON nested deeper than Python's recursion limit
+    (folder / ckpt.CHECKPOINT_NAME).write_text(
+        '{"format":2,"state":' + "[" * 10**5 + "]" * 10**5 + "}"
+    )
+    line = _one_error_line(runner.invoke(app, ["run", "--resume", str(folder)]))
+    assert "nested too deep" in line
+
+
 # ----------------------------------------------------------------------------- disk faults
 
 

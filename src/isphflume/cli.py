@@ -204,6 +204,11 @@ def _resume_locked(folder: Path, quiet: bool) -> None:
         checked = resumable(folder)
     except (CaseError, CheckpointError, OSError) as err:
         raise _fail(f"cannot resume '{folder}': {err}") from None
+    except (KeyError, TypeError, AttributeError, ValueError) as err:  # data, not a run's state
+        raise _fail(
+            f"cannot resume '{folder}': its checkpoint does not hold a run's state"
+            f" ({type(err).__name__}: {err})"
+        ) from None
     logger = setup_log(folder)
     logger.info("isphflume %s: resuming the run in %s", __version__, folder)
     _execute(lambda progress: resume_simulation(folder, progress, logger, checked),

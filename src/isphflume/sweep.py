@@ -451,7 +451,7 @@ def _unfinished(path: Path, case_toml: str) -> tuple[Any, str | None]:
         return None, None
     try:
         return resumable(path), None
-    except (CaseError, CheckpointError, OSError, ValueError) as err:
+    except (CaseError, CheckpointError, OSError, ValueError, KeyError, TypeError) as err:
         return None, " ".join(
             f"the unfinished run here cannot be continued ({err}); it is run again from t = 0".split()
         )

@@ -34,8 +34,8 @@ JSON names its own ``.npz``, so at every moment the folder holds one complete ch
 the last good one: a run killed during a write leaves the previous checkpoint, at most an
 unreferenced ``checkpoint-*.npz`` and a ``.checkpoint*.tmp`` file, which loading ignores.
 
-A ``checkpoint.pkl`` (format 1, a pickle, written before isphflume 0.1.0's format 2) is
-refused unread: unpickling runs whatever code the file names.
+A ``checkpoint.pkl`` (format 1, the pickle earlier builds wrote) is refused unread:
+unpickling runs whatever code the file names.
 """
 
 from __future__ import annotations
@@ -303,7 +303,15 @@ def save_checkpoint(folder: str | Path, state: dict[str, Any]) -> Path:
 def load_checkpoint(folder: str | Path) -> dict[str, Any]:
     """The checkpoint in ``folder`` (the state saved, with ``format``);
     :class:`CheckpointError`, one line saying why, when there is no usable one."""
-    folder = Path(folder)
+    try:
+        return _load(Path(folder))
+    except RecursionError:  # JSON nested beyond what a state ever is
+        raise CheckpointError(
+            f"checkpoint '{Path(folder) / CHECKPOINT_NAME}' cannot be read: nested too deep"
+        ) from None
+
+
+def _load(folder: Path) -> dict[str, Any]:
     path = folder / CHECKPOINT_NAME
     if not path.is_file():
         if (folder / LEGACY_NAME).exists():
