@@ -302,7 +302,10 @@ def test_sigkill_at_several_moments_then_resume(tmp_path, tank_reference):
     assert "status: completed" in out
     _same_numbers(_summary(folder), _summary(tank_reference))
     _same_particles(folder, tank_reference)
-    assert "resumed from the checkpoint" in (folder / "run.log").read_text()
+    log = (folder / "run.log").read_text()
+    assert "resumed from the checkpoint" in log
+    assert log.count("took over the stale run.lock of pid") == 3  # one per SIGKILL
+    assert not (folder / "run.lock").exists()
 
 
 def test_sigint_writes_a_checkpoint_and_says_how_to_resume(tmp_path):

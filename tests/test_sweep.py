@@ -530,6 +530,7 @@ def test_a_run_whose_worker_is_killed_continues_from_its_checkpoint(tmp_path):
     assert "runs: 1 completed, 0 failed, 0 skipped" in stdout
     log = (folder / "run.log").read_text()
     assert "continuing the unfinished run from its checkpoint at t = " in log
+    assert f"took over the stale run.lock of pid {pid} " in log
     assert log.count(" numba thread") == 2  # two starts: the killed and the resubmitted
     assert _summary(folder)["resumed"] is True
     _same_numbers(folder, reference)

@@ -160,6 +160,7 @@ def run(
         except OSError as err:
             raise _fail(f"cannot write to the run folder '{folder}': {err}", code=1) from None
         logger.info("isphflume %s: case '%s' (%s) in %s", __version__, resolved.name, case, folder)
+        _log_take_over(logger, lock)
         if sets:
             logger.info("overrides: %s", " ".join(sets))
         _execute(lambda progress: run_simulation(resolved, folder, progress, logger),
@@ -177,10 +178,19 @@ def _resume(folder: Path, quiet: bool) -> None:
     except (RunLockedError, RunFolderNotWritable) as err:
         raise _fail(f"cannot resume '{folder}': {err}") from None
     with lock:
-        _resume_locked(folder, quiet)
+        _resume_locked(folder, quiet, lock)
 
 
-def _resume_locked(folder: Path, quiet: bool) -> None:
+def _log_take_over(logger, lock) -> None:
+    if lock.took_over is not None:
+        owner = lock.took_over
+        logger.warning(
+            "took over the stale run.lock of pid %s on host %s (started %s): that process"
+            " is gone", owner.get("pid"), owner.get("host"), owner.get("started"),
+        )  # fmt: skip
+
+
+def _resume_locked(folder: Path, quiet: bool, lock) -> None:
     from isphflume.output.checkpoint import CheckpointError
     from isphflume.output.files import read_json
     from isphflume.simulation import resumable
@@ -211,6 +221,7 @@ def _resume_locked(folder: Path, quiet: bool) -> None:
         ) from None
     logger = setup_log(folder)
     logger.info("isphflume %s: resuming the run in %s", __version__, folder)
+    _log_take_over(logger, lock)
     _execute(lambda progress: resume_simulation(folder, progress, logger, checked),
              folder, checked[0].time.end, quiet, logger)  # fmt: skip
 

@@ -383,6 +383,12 @@ def run_one(
             logger.warning("%s", note)
         if why:
             logger.warning("%s", why)
+        if lock.took_over is not None:
+            logger.warning(
+                "took over the stale run.lock of pid %s on host %s (started %s): that"
+                " process is gone", lock.took_over.get("pid"), lock.took_over.get("host"),
+                lock.took_over.get("started"),
+            )  # fmt: skip
         threads = _limit_numba_threads(threads_per_host)
         logger.info(
             "isphflume %s: sweep run '%s' in %s (pid %d, %d numba thread%s)",
