@@ -109,9 +109,9 @@ def encode(value: Any, arrays: dict[str, np.ndarray], where: str = "state") -> A
             "indptr": _put(value.indptr, arrays, where),
         }
     if isinstance(value, tuple):
-        return {_TAG: "tuple", "items": [encode(v, arrays, f"{where}[{i}]") for i, v in enumerate(value)]}  # fmt: skip
+        return {_TAG: "tuple", "items": _encode_items(value, arrays, where)}
     if isinstance(value, list):
-        return [encode(v, arrays, f"{where}[{i}]") for i, v in enumerate(value)]
+        return _encode_items(value, arrays, where)
     if isinstance(value, dict):
         if all(isinstance(k, str) for k in value) and _TAG not in value:
             return {k: encode(v, arrays, f"{where}.{k}") for k, v in value.items()}
@@ -123,6 +123,14 @@ def encode(value: Any, arrays: dict[str, np.ndarray], where: str = "state") -> A
             ],
         }
     raise TypeError(f"{where}: a {type(value).__name__} cannot be saved in a checkpoint")
+
+
+def _encode_items(items: list | tuple, arrays: dict[str, np.ndarray], where: str) -> list:
+    # the common case fast: a run's long lists of plain ints and finite floats (time steps,
+    # iterations) are JSON as they are
+    if all(type(v) is int or (type(v) is float and math.isfinite(v)) for v in items):
+        return list(items)
+    return [encode(v, arrays, f"{where}[{i}]") for i, v in enumerate(items)]
 
 
 def _number(v: Any) -> Any:
@@ -195,7 +203,8 @@ def decode(value: Any, arrays: dict[str, np.ndarray], used: set[str] | None = No
     if tag == "csr":
         import scipy.sparse as sp
 
-        data, indices, indptr = (_get(value.get(k), arrays, used) for k in ("data", "indices", "indptr"))  # fmt: skip
+        parts = ("data", "indices", "indptr")
+        data, indices, indptr = (_get(value.get(k), arrays, used) for k in parts)
         try:
             shape = tuple(int(n) for n in value["shape"])
             kind = sp.csr_array if value.get("array") else sp.csr_matrix
