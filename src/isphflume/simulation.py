@@ -5,7 +5,10 @@ adaptive time step of eq. 20 (shortened to land exactly on snapshot times), writ
 ``.vtu`` snapshots and diagnostic samples on their schedules, checks every step for a
 blow-up, and ends by writing ``summary.json`` and the figures.  A run that fails writes
 ``summary.json`` with ``status: "failed"`` and the reason, keeps every file written
-before (and the last good checkpoint), and raises :class:`SimulationError`.
+before (and the last good checkpoint), and raises :class:`SimulationError`.  A write
+that fails (a full disk, a permission: an ``OSError``) fails the run the same way, with a
+reason naming the file and ``resumable: true`` in the summary: :func:`resume` continues it
+from the last good checkpoint once the cause is fixed.
 
 Checkpoints (:mod:`isphflume.output.checkpoint`) are written at t = 0, every
 ``output.checkpoint_interval`` simulated seconds, whenever ``output.checkpoint_wall``
@@ -473,6 +476,8 @@ class _Run:
                 status, reason = "failed", f"step {fl.steps + 1}, t = {fl.time:.5g} s: {err}"
             except SimulationError as err:
                 status, reason = "failed", str(err)
+            except OSError as err:  # a write failed (full disk, permission): see _fault
+                status, reason = "failed", _fault(err, fl, self.folder)
             except RunInterrupted as err:
                 log.warning(
                     "stopped by %s at t = %.6g s (step %d) with a checkpoint; resume with:"
@@ -493,17 +498,42 @@ class _Run:
                     },
                 )
                 raise err from None
-        summary = self.summary(status, reason, wall())
-        if status == "failed":
-            summary["last_checkpoint_time"] = self._checkpoint_time()
-        write_json_atomic(self.folder / "summary.json", summary)
-        if out.figures:
-            try:
-                from .plots import flume as flume_plots
+        try:
+            summary = self.summary(status, reason, wall())
+            if status == "failed":
+                summary["last_checkpoint_time"] = self._checkpoint_time()
+                summary["resumable"] = reason.startswith(_FAULT)
+            write_json_atomic(self.folder / "summary.json", summary)
+            if out.figures:
+                try:
+                    from .plots import flume as flume_plots
 
-                flume_plots.figures(case, fl, summary, self.folder / "figures")
-            except Exception as err:  # a figure must never lose a run
-                log.warning("figures failed: %s", err)
+                    flume_plots.figures(case, fl, summary, self.folder / "figures")
+                except OSError as err:
+                    raise _write_error(err, self.folder / "figures") from err
+                except Exception as err:  # a figure's own bug must never lose a run
+                    log.warning("figures failed: %s", err)
+        except OSError as err:  # gauges.csv, summary.json or a figure could not be written
+            if status == "failed":  # the first failure is the reason (the disk may be full)
+                log.error("%s", _write_error(err, self.folder))
+            else:
+                status, reason = "failed", _fault(err, fl, self.folder)
+            summary = {
+                "case": case.name,
+                "kind": case.kind,
+                "status": status,
+                "reason": reason,
+                "time": fl.time,
+                "steps": fl.steps,
+                "wall_seconds": wall(),
+                "resumed": self.resumed_from is not None,
+                "last_checkpoint_time": self._checkpoint_time(),
+                "resumable": reason.startswith(_FAULT),
+            }
+            try:
+                write_json_atomic(self.folder / "summary.json", summary)
+            except OSError as again:
+                log.error("summary.json not written: %s", _write_error(again, "summary.json"))
         log.info("%s after %d steps, %.1f s", status, fl.steps, summary["wall_seconds"])
         if status == "failed":
             log.error("run failed: %s", reason)
@@ -746,6 +776,26 @@ class SolitaryProbe:
         from .output.files import write_text_atomic
 
         write_text_atomic(path, head + "\n" + body + "\n")
+
+
+# A run's reason when a write failed starts with this; such a run can be resumed (its
+# last good checkpoint is intact) once the cause (a full disk, a permission) is fixed.
+_FAULT = "output not written"
+
+
+def _write_error(err: OSError, default: str | Path) -> OSError:
+    from .output.files import write_error
+
+    return write_error(getattr(err, "filename", None) or default, err)
+
+
+def _fault(err: OSError, fl: Flume, folder: Path) -> str:
+    """The one-line reason of a run stopped by a failed write (it names the file)."""
+    err = _write_error(err, folder)
+    return (
+        f"{_FAULT} at step {fl.steps}, t = {fl.time:.5g} s: {err}; the last good checkpoint"
+        " is kept: free the space or fix the permission, then resume"
+    )
 
 
 def _land(dt: float, gap: float) -> float:
