@@ -33,7 +33,7 @@ from isphflume.simulation import RunInterrupted, SimulationError, resume, run
 # (crest, snapshots, velocity profiles) and .vtu entries all go through a checkpoint.
 SOLITARY = [
     "resolution.dx=0.05",
-    "time.end=1.2",
+    "time.end=2.0",  # the crest passes the 1 m station at 1.9 s (dx = h/4)
     "output.figures=false",
     "output.snapshot_interval=0.3",
     "output.checkpoint_interval=0.2",
@@ -95,7 +95,7 @@ def solitary_reference(tmp_path_factory):
 def test_run_writes_checkpoints_and_a_final_one(solitary_reference):
     folder, summary = solitary_reference
     state = ckpt.load_checkpoint(folder)
-    assert state["flume"]["time"] == pytest.approx(1.2, abs=1e-12)
+    assert state["flume"]["time"] == pytest.approx(2.0, abs=1e-12)
     assert state["flume"]["steps"] == summary["steps"]
     assert state["case_toml"] == (folder / "case.toml").read_text()
     assert summary["status"] == "completed" and summary["resumed"] is False
@@ -182,7 +182,7 @@ def test_resume_refuses_a_checkpoint_of_another_case(tmp_path, solitary_referenc
     for path in ckpt.checkpoint_files(reference):
         (folder / path.name).write_bytes(path.read_bytes())
     (folder / "case.toml").write_text(
-        (reference / "case.toml").read_text().replace("end = 1.2", "end = 1.3")
+        (reference / "case.toml").read_text().replace("end = 2.0", "end = 2.1")
     )
     with pytest.raises(ckpt.CheckpointError, match="another case"):
         resume(folder)

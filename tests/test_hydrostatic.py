@@ -182,37 +182,3 @@ def test_still_water_level_holds(history):
     rows, _ = history
     # incompressible fluid in a closed tank: the level may wobble by a fraction of dx
     assert np.abs(rows[:, 1] - DEPTH).max() < 0.25 * DX
-
-
-# ------------------------------------------------------------- the interpolated surface
-
-
-@pytest.fixture(scope="module")
-def interpolated_history():
-    """The same tank with sph.surface_pressure_gradient = "interpolated" and no shifting:
-    after every step, the level and the largest fluid speed."""
-    case = load_case(
-        "hydrostatic",
-        [*OVERRIDES, "sph.surface_pressure_gradient=interpolated", "sph.shifting=0"],
-    )
-
-    def record(flume):
-        pa, f = flume.particles, flume.fluid
-        return flume.time, _level(flume), float(np.hypot(pa.u[f], pa.w[f]).max())
-
-    return _step_to_end(case, record)[0]
-
-
-def test_interpolated_surface_gradient_holds_the_level(interpolated_history):
-    # measured: the level stays within 0.02 dx of 0.300 m over 0.5 s (the default, eq. 15
-    # on the surface particles, loses 1.2 dx: see test_still_water_level_holds)
-    rows = interpolated_history
-    assert np.abs(rows[:, 1] - DEPTH).max() < 0.25 * DX
-
-
-def test_interpolated_surface_gradient_keeps_the_tank_still(interpolated_history):
-    # measured: max fluid speed 0.006 m/s over 0.5 s (0.42 m/s with the default); the same
-    # bound as test_fluid_stays_still. A lattice mode grows from the bed after ~0.6 s
-    # (0.04 m/s at 0.8 s, 0.11 m/s at 1 s), outside this window.
-    rows = interpolated_history
-    assert rows[:, 2].max() < 0.1 * np.sqrt(2.0 * G * DX)

@@ -170,8 +170,20 @@ def test_a_particle_pushed_through_the_bed_is_put_back_and_counted():
     flume.step(1e-4)
     assert pa.z[i] >= 0.25 * 0.02 - 1e-12
     assert pa.w[i] >= 0.0
-    assert flume.wall_corrections >= 1
-    assert flume.wall_corrections_total == flume.wall_corrections
+    # counted by mechanism: the wall put-back or the box clamp took it, nothing else
+    guard = flume.corrections["wall_putback"] + flume.corrections["box_clamp"]
+    assert 1 <= guard <= 2
+
+
+def test_the_wall_guard_is_switchable_and_moves_nothing_when_off():
+    over = [*HYDRO, "output.vtk=false", "output.figures=false", "sph.wall_guard=false"]
+    flume = build(load_case("hydrostatic", over))
+    pa = flume.particles
+    i = int(np.flatnonzero(flume.fluid)[0])
+    pa.z[i], pa.w[i] = -0.3 * 0.02, -1.0
+    flume.step(1e-4)
+    assert pa.z[i] < 0.0  # nothing put it back
+    assert flume.corrections["wall_putback"] == flume.corrections["box_clamp"] == 0
 
 
 def test_a_particle_out_of_the_tank_is_named_with_its_position():

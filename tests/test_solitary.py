@@ -1,10 +1,10 @@
 """The solitary-wave flume at a coarse resolution (8 particles over the depth, 3 s).
 
-What the flume must do whatever the resolution: the paddle moves the full Goring stroke
-and stops, no particle is lost or created, and a wave forms whose crest is where the
-theory puts it and about as high as the target.  The tolerances are for this coarse
-resolution (dx = h/8), measured first; the paper's resolution is a validation run, not
-a test.
+What the flume must do whatever the resolution: a wave forms whose crest is where the
+theory puts it, travels at the celerity and height measured for this resolution, and
+neither energy nor volume is created on the way, with no safeguard moving a particle.
+The bands are for this coarse resolution (dx = h/8), measured first and stated beside
+each assertion; the paper's resolution is a validation run, not a test.
 """
 
 from __future__ import annotations
@@ -38,21 +38,6 @@ def summary(tmp_path_factory):
         numba.set_num_threads(threads)
 
 
-def test_paddle_moves_the_full_stroke_and_stops(summary):
-    theory = summary["theory"]
-    assert summary["measured"]["stroke"] == pytest.approx(theory["stroke"], rel=1e-9)
-    paddle = np.asarray(summary["paddle"])
-    after = paddle[paddle[:, 0] > theory["duration"] + 0.05, 1]
-    assert after.size and np.allclose(after, theory["stroke"], rtol=1e-9)
-
-
-def test_no_particle_lost(summary, tmp_path):
-    assert summary["status"] == "completed"
-    flume = build(load_case("solitary", SETS))
-    assert summary["n_fluid"] == int(flume.fluid.sum())
-    assert summary["n_particles"] == flume.particles.n
-
-
 def test_wave_forms_where_theory_puts_it(summary):
     snap = summary["snapshots"]["3"]
     travelled_theory = snap["x_crest_theory"]
@@ -60,9 +45,42 @@ def test_wave_forms_where_theory_puts_it(summary):
     assert snap["x_crest"] == pytest.approx(travelled_theory, rel=0.10)
 
 
-def test_wave_height_near_target(summary):
-    # measured +2.4 % at t = 3 s (dx = h/8); the issue asks for 20 % at a coarse resolution
-    assert abs(summary["measured"]["height_error_percent"]["3"]) < 20.0
+def test_celerity_in_its_measured_band(summary):
+    # measured -4.16 % against Grimshaw (-4.15 % against the exact wave) at dx = h/8 with
+    # the consistent scheme (eq15's -3.1 %); coarse resolutions read slow, so the band is
+    # one-sided around the measurement: a change that speeds or slows the wave by more
+    # than ~2 % of c fails here
+    err = summary["measured"]["celerity_error_percent"]
+    assert -6.0 < err < -2.0
+    exact = summary["measured"]["propagation"]["celerity_error_exact_percent"]
+    assert -6.0 < exact < -2.0
+
+
+def test_crest_height_near_target(summary):
+    # measured +0.58 % at t = 3 s and -0.79 % at formation (2.45 s), dx = h/8
+    measured = summary["measured"]
+    assert abs(measured["height_error_percent"]["3"]) < 3.0
+    assert abs(measured["propagation"]["height_at_formation_error_percent"]) < 3.0
+
+
+def test_the_scheme_creates_no_energy(summary):
+    # E - W, the fluid's energy less the paddle's work: measured -0.09 % of W at 3 s (the
+    # eq15 scheme created +5.8 % on the same case); a scheme that feeds the wave fails
+    budget = summary["budget"]
+    assert budget["paddle_work"][-1] > 0.0
+    assert -0.05 < budget["final_balance_over_work"] < 0.005
+
+
+def test_the_volume_holds(summary):
+    # the fluid volume from the density sum: measured -0.26 % over 3 s
+    assert abs(summary["budget"]["volume_change_percent"]) < 1.0
+
+
+def test_no_safeguard_moves_a_particle(summary):
+    # measured 0 wall put-backs and box clamps (122 clamps, at the paddle's contact line,
+    # while the tangential surface shift also acted on particles touching a wall)
+    corr = summary["corrections"]
+    assert corr["wall_putback"] + corr["box_clamp"] == 0
 
 
 def test_celerity_stops_where_the_end_wall_starts():

@@ -5,23 +5,17 @@ runs the built-in hydrostatic case as a 2 m x 0.2 m tank of water at the paper's
 dx = 0.008 m (25 rows, 6250 fluid particles) and prints, at the times asked for, how
 rough the free surface has become (the standard deviation and range of the highest
 particle of each dx-wide column, mm), the largest fluid speed and the RMS speed of the
-free-surface particles (m/s), and where the fastest particle is.
+free-surface particles (m/s), where the fastest particle is, and what moved particles
+other than the equations (summary.json's corrections).
 
 Usage::
 
-    python validation/still_flume.py                       # 1, 2, 3, 4, 5 s
-    python validation/still_flume.py --times 1,2 --set sph.repulsion_cap=0
+    python validation/still_flume.py                       # 1, 2, 5, 10, 20 s
+    python validation/still_flume.py --length 10 --times 1,5,10   # the paper's flume at rest
+    python validation/still_flume.py --times 1,2 --set sph.scheme=eq15
 
-Measured on this machine (2 numba threads, 27 s), with the defaults at commit f4e0944::
-
-    t = 1 s: surface std 0.06 mm, max speed 0.015 m/s
-    t = 2 s: surface std 1.5 mm, max speed 0.035 m/s
-    t = 5 s: surface std 4.9 mm, max speed 0.29 m/s
-
-The disturbance starts at the corners of the surface and the side walls and spreads
-along the surface; with the settings of the paper's surface condition and the uncapped
-repulsion (``--set sph.free_surface_pressure=particle --set sph.repulsion_cap=0 --set
-sph.hydrostatic_correction=false``) it is there by 1 s (1.3 mm) and reaches 0.39 m/s.
+The consistent scheme (the default) holds a lattice tank as a discrete equilibrium; the
+README's "Status" gives the measured numbers and the commit that produced them.
 """
 
 from __future__ import annotations
@@ -38,14 +32,15 @@ LENGTH, DEPTH, DX = 2.0, 0.2, 0.008
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--times", default="1,2,3,4,5", help="report times, s (comma list)")
+    ap.add_argument("--times", default="1,2,5,10,20", help="report times, s (comma list)")
+    ap.add_argument("--length", type=float, default=LENGTH, help="tank length, m")
     ap.add_argument("--set", action="append", default=[], help="case override key=value")
     args = ap.parse_args(argv)
     marks = sorted(float(t) for t in args.times.split(","))
     over = [
         "output.vtk=false",
         "output.figures=false",
-        f"tank.length={LENGTH}",
+        f"tank.length={args.length}",
         f"tank.water_depth={DEPTH}",
         f"tank.height={DEPTH + 13 * DX}",
         f"resolution.dx={DX}",
@@ -55,8 +50,10 @@ def main(argv: list[str] | None = None) -> int:
     case = load_case("hydrostatic", over)
     flume = build(case)
     pa, fluid, tm = flume.particles, flume.fluid, case.time
-    ncol = round(LENGTH / DX)
-    print(f"still flume {LENGTH} m x {DEPTH} m, dx = {DX} m, {int(fluid.sum())} fluid particles")
+    ncol = round(args.length / DX)
+    print(
+        f"still flume {args.length} m x {DEPTH} m, dx = {DX} m, {int(fluid.sum())} fluid particles"
+    )
     while marks:
         flume.step(flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max))
         if flume.time < marks[0] - 1e-12:
@@ -72,7 +69,9 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"t = {flume.time:.2f} s: surface std {1e3 * top.std():.2f} mm,"
             f" range {1e3 * (top.max() - top.min()):.2f} mm; max speed {speed[fast]:.4f} m/s"
-            f" at ({pa.x[fast]:.3f}, {pa.z[fast]:.3f}) m; surface RMS speed {rms:.4f} m/s"
+            f" at ({pa.x[fast]:.3f}, {pa.z[fast]:.3f}) m; surface RMS speed {rms:.4f} m/s;"
+            f" corrections {flume.corrections}",
+            flush=True,
         )
     return 0
 

@@ -95,7 +95,51 @@ class Solver(_Section):
     )
 
 
+#: the consistent scheme's density-invariant term and particle-scale viscosity: off (see
+#: the README, "The consistent step", for the measurements that decided it)
+DENSITY_CORRECTION = 0.0
+PARTICLE_VISCOSITY = 0.0
+
+#: what sph.scheme fills in for the keys a case leaves out (the consistent scheme's
+#: values are the fields' defaults)
+SCHEMES: dict[str, dict[str, Any]] = {
+    "consistent": {},
+    # the paper's formulation: eq. 15, p = 0 at the free-surface particles, the plain
+    # kernel gradient on them, dummies copying their wall, eq. 10's position update
+    "paper": {
+        "gradient": "symmetric",
+        "free_surface_pressure": "particle",
+        "surface_pressure_gradient": "kernel",
+        "hydrostatic_correction": False,
+        "repulsion_cap": 0.0,
+        "particle_viscosity": 0.0,
+        "density_correction": 0.0,
+        "shifting": 0.0,
+        "surface_shift": False,
+        "dummy_pressure": "copy",
+        "position_update": "euler",
+    },
+    # eq. 15 with the treatments of the last stops (surface reference, capped repulsion,
+    # mirrored surface gradient, hydrostatic correction, particle-scale viscosity)
+    "eq15": {
+        "gradient": "symmetric",
+        "surface_pressure_gradient": "mirrored",
+        "hydrostatic_correction": True,
+        "repulsion_cap": 2.0,
+        "particle_viscosity": 0.003,
+        "density_correction": 0.5,
+        "surface_shift": False,
+    },
+}
+
+
 class SPH(_Section):
+    scheme: Literal["consistent", "paper", "eq15"] = Field(
+        "consistent",
+        description="a preset of the keys below that the case leaves out: consistent (the"
+        " consistent operator pair, sph.consistent), paper (Farhadi 2016 as printed) or eq15"
+        " (eq. 15 with the last stops' treatments)",
+    )
     free_surface_threshold: float = Field(
         1.75, gt=0, lt=2, description="div r below this marks a free-surface candidate (2-D)"
     )
@@ -109,18 +153,18 @@ class SPH(_Section):
         description="div r below this is free surface whatever the scan says (0: off; at"
         " most free_surface_threshold, which caps it)",
     )
-    gradient: Literal["symmetric", "difference", "corrected", "hybrid", "consistent"] = Field(
-        "symmetric",
-        description="pressure gradient: eq. 15 (symmetric), sum V_b p_ba grad W (difference),"
-        " the difference form renormalised (corrected, Bonet & Lok 1999), or eq. 15 inside"
-        " and the renormalised form in the surface layer (hybrid)",
+    gradient: Literal["consistent", "symmetric", "difference"] = Field(
+        "consistent",
+        description="pressure gradient and Laplacian: the consistent pair (kernel-gradient"
+        " corrected gradient, Laplacian exact for linear fields, over fluid and wet walls),"
+        " or eq. 19 with eq. 15 (symmetric) or its difference form sum V_b p_ba grad W",
     )
     dummy_pressure: Literal["copy", "hydrostatic"] = Field(
         "hydrostatic", description="dummy pressure = its wall's (paper) or + rho g dz below it"
     )
     wall_slip: Literal["no-slip", "free-slip"] = "no-slip"
     density_correction: float = Field(
-        0.5,
+        DENSITY_CORRECTION,
         ge=0,
         le=10,
         description="density-invariant term: fraction of the density error removed per"
@@ -133,6 +177,11 @@ class SPH(_Section):
         description="Fickian shifting coefficient A (dr = -A h^2 grad C), applied beyond one"
         " kernel support from the free surface; 0: off",
     )
+    surface_shift: bool = Field(
+        True,
+        description="with the consistent gradient: within a support of the free surface,"
+        " the part of the shift along the surface (Lind et al. 2012); false: no shift there",
+    )
     position_update: Literal["trapezoid", "euler"] = Field(
         "trapezoid", description="r += dt (u^n + u^n+1)/2, or eq. 10 (r += dt u^n+1)"
     )
@@ -143,45 +192,48 @@ class SPH(_Section):
         " (extrapolated: a still tank's pressure within 0.2 %), or at their centres"
         " (particle, the paper: every pressure comes out rho g dx/2 low)",
     )
-    hydrostatic_correction: bool = Field(
-        True,
-        description="on fluid with no free-surface neighbour, eq. 15 applied to p less its"
-        " hydrostatic part, whose exact gradient -rho g e_z is added (false: eq. 15 on p,"
-        " the paper; its lattice error on the hydrostatic part grows with depth)",
-    )
-    repulsion_cap: float = Field(
-        2.0,
-        ge=0,
-        le=1000,
-        description="the most pressure, in rho g dx, that eq. 15's own-pressure term (its"
-        " repulsion, 2 p_i grad C_i) carries (0: no cap, the paper; uncapped, the square"
-        " lattice of a still tank shears along its diagonals at depth)",
-    )
     particle_viscosity: float = Field(
-        0.003,
+        PARTICLE_VISCOSITY,
         ge=0,
         le=1,
         description="C of a particle-scale viscosity C h sqrt(g h) (m^2/s, h the smoothing"
-        " length; 1.0e-5 m^2/s at dx = 0.008) added to the fluid's in eq. 18: it damps the"
-        " particle-scale noise a long tank's surface grows (0: the fluid's alone, the paper)",
+        " length) added to the fluid's in eq. 18 (0: the fluid's alone, the paper)",
     )
-    rim_pressure: Literal["own", "neighbours"] = Field(
-        "own",
-        description="eq. 15 on a particle kept interior although its support is truncated"
-        " (div r below free_surface_threshold): with its own pressure (own, the paper), or"
-        " with its neighbours' only (neighbours: with the paper's surface and uncapped"
-        " repulsion, it let the wet-bed dam break at dx = 0.01 and eps >= 0.5 at dx = 0.02"
-        " run; the defaults run them without it)",
+    wall_guard: bool = Field(
+        True,
+        description="a safeguard, not physics: put a fluid particle nearer than dx/2 to a"
+        " wall line back at dx/2, and clamp fluid dx/4 inside the box (counted in"
+        " summary.json corrections)",
     )
-    surface_pressure_gradient: Literal["mirrored", "kernel", "interpolated"] = Field(
+    # eq. 15's treatments (gradient = symmetric | difference only)
+    hydrostatic_correction: bool = Field(
+        False,
+        description="eq. 15: on fluid with no free-surface neighbour, eq. 15 applied to p less"
+        " its hydrostatic part, whose exact gradient -rho g e_z is added",
+    )
+    repulsion_cap: float = Field(
+        0.0,
+        ge=0,
+        le=1000,
+        description="eq. 15: the most pressure, in rho g dx, that its own-pressure term (its"
+        " repulsion, 2 p_i grad C_i) carries (0: no cap, the paper; uncapped, the square"
+        " lattice of a still tank shears along its diagonals at depth)",
+    )
+    surface_pressure_gradient: Literal["mirrored", "kernel"] = Field(
         "mirrored",
-        description="on free-surface particles: the SPH gradient with its normal part"
-        " doubled, the missing half support mirrored with p antisymmetric about the surface"
-        " (mirrored); the plain SPH gradient (kernel, the paper: it sees half a support and"
-        " lets still water's top row fall at ~g/2); or the Shepard average of grad p on the"
-        " fluid below (interpolated: a surface particle then no longer feels its own"
-        " neighbours, and the solitary case blows up)",
+        description="eq. 15 on free-surface particles: the normal part doubled, the missing"
+        " half support mirrored with p antisymmetric about the surface (mirrored), or the"
+        " plain kernel sum (kernel, the paper: still water's top row falls at ~g/2)",
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            scheme = data.get("scheme", "consistent")
+            if isinstance(scheme, str) and scheme in SCHEMES:
+                data = {**SCHEMES[scheme], **data}
+        return data
 
 
 class Output(_Section):

@@ -1,31 +1,29 @@
 """The flume: particles + paddle + settings, and the projection step that advances them.
 
 ``Flume.step(dt)`` is the ISPH projection method of the paper (section 2, eqs. 6-10),
-in this order:
+one method a stage:
 
 1. neighbours   cell-linked search on r^n (cells of side 2h), pair kernel data
-2. surface      div r + cone scan (+ div r < 1.5 directly) on fluid (sph.freesurface);
-                its outward normal n; p = 0 on the surface, dx/2 beyond a surface
-                particle along n, which makes that particle's p an unknown extrapolated
-                from the fluid below (or, with sph.free_surface_pressure = "particle", the
-                paper's p = 0 on the particle); splashes and dry walls -> p = 0
+2. classify     once a step, into :class:`Regions`: free surface (div r + cone scan,
+                sph.freesurface), splashes, dry walls, the outward normal, the band within
+                a support of the surface, and the PPE's surface rows (p = 0 dx/2 beyond a
+                surface particle, extrapolated from the fluid below; or the paper's p = 0
+                on the particle)
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
-4. source       div u* (eq. 16) over fluid neighbours -> rho/dt div u* (eq. 8), plus a
-                density-invariant relaxation term when on
-5. PPE          one sparse matrix (eq. 19), Krylov solve, warm-started from p^n
-6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eqs. 9, 15), each particle's sum
-                measured from its surface's pressure, and its own-pressure term (the
-                repulsion) capped at sph.repulsion_cap rho g dx; away from the surface the
-                hydrostatic part of p with its exact gradient; on free-surface particles
-                the normal part of grad p doubled (the mirrored half support); with
-                sph.rim_pressure = "neighbours", interior particles with a truncated
-                support leave their own p out of eq. 15; splashes (drops of < 6 fluid
-                neighbours) feel no pressure
-7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2  (or eq. 10: dt u^{n+1}), plus the
-                Fickian shift (Lind et al. 2012) beyond a support from the surface
-                when on; the paddle moves to its
-                prescribed position at t^{n+1}; a safeguard keeps fluid off the walls
+4. source       -(rho/dt) div u* (eqs. 8, 16), plus a density-invariant relaxation when on
+5. solve        one sparse matrix, Krylov solve warm-started from p^n: the consistent
+                Laplacian (sph.consistent) or eq. 19
+6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eq. 9): the consistent gradient over
+                the same neighbours as the Laplacian, or eq. 15 with its treatments
+                (:func:`eq15_gradient`); a splash feels no pressure
+7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2 (or eq. 10), plus the Fickian shift
+                (Lind et al. 2012), along the surface within a support of it; the paddle
+                moves to its prescribed position at t^{n+1}; the wall guard when on
+
+Every option is resolved when the flume is built (``Physics``, from the case's ``sph``
+section and its ``scheme`` preset); whatever moves a particle other than the equations
+of motion (shifting, the wall guard) is counted in ``Flume.corrections``.
 
 Wall particles are unknowns of the same PPE, with Neumann rows (see sph.ppe) instead of
 eq. 19: dp/dn = rho (g - a_wall) . n + rho/dt (u - u_wall) . n.
@@ -62,29 +60,31 @@ class Paddle(Protocol):
 
 @dataclass(frozen=True)
 class Physics:
-    """The numbers a step needs (taken from a :class:`~isphflume.config.Case`)."""
+    """The numbers a step needs (taken from a :class:`~isphflume.config.Case`); the
+    defaults are the consistent scheme's (see :mod:`isphflume.config`)."""
 
     dx: float
     h: float
     density: float = 1000.0
     viscosity: float = 1.0e-6  # the fluid's, m^2/s
-    particle_viscosity: float = 0.003  # C of nu_p = C h sqrt(g h), see nu
+    particle_viscosity: float = 0.0  # C of nu_p = C h sqrt(g h), see nu
     gravity: float = 9.81
     free_surface_threshold: float = 1.75
     free_surface_scan: bool = True
-    gradient: str = "symmetric"
+    free_surface_direct: float = 1.5
+    gradient: str = "consistent"
     dummy_pressure: str = "hydrostatic"
     wall_slip: str = "no-slip"
-    density_correction: float = 0.5
+    density_correction: float = 0.0
     shifting: float = 0.5
+    surface_shift: bool = True
     position_update: str = "trapezoid"
-    surface_pressure_gradient: str = "mirrored"
     free_surface_pressure: str = "extrapolated"
-    rim_pressure: str = "own"
-    free_surface_direct: float = 1.5
-    hydrostatic_correction: bool = True
-    repulsion_cap: float = 2.0
-    surface_shift: bool = False
+    wall_guard: bool = True
+    # eq. 15's treatments (gradient = symmetric | difference)
+    surface_pressure_gradient: str = "mirrored"
+    hydrostatic_correction: bool = False
+    repulsion_cap: float = 0.0
 
     @property
     def nu(self) -> float:
@@ -109,19 +109,65 @@ class Physics:
             gravity=case.fluid.gravity,
             free_surface_threshold=s.free_surface_threshold,
             free_surface_scan=s.free_surface_scan,
+            free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
             gradient=s.gradient,
             dummy_pressure=s.dummy_pressure,
             wall_slip=s.wall_slip,
             density_correction=s.density_correction,
             shifting=s.shifting,
+            surface_shift=s.surface_shift,
             position_update=s.position_update,
-            surface_pressure_gradient=s.surface_pressure_gradient,
             free_surface_pressure=s.free_surface_pressure,
-            rim_pressure=s.rim_pressure,
-            free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
+            wall_guard=s.wall_guard,
+            surface_pressure_gradient=s.surface_pressure_gradient,
             hydrostatic_correction=s.hydrostatic_correction,
             repulsion_cap=s.repulsion_cap,
         )
+
+
+#: a fluid particle with fewer fluid neighbours than this is a splash: p = 0, no pressure
+SPLASH_NEIGHBOURS = 6
+#: a wall particle is wet when a fluid neighbour lies no lower than this many dx below it
+WET_BELOW = 0.5
+#: a surface particle whose interior fluid lies less than this many dx below it keeps p = 0
+EXTRAPOLATION_MIN = 0.25
+#: fluid with div r below this is in the shifting's surface band (besides the surface
+#: particles and the fluid within a support of them)
+SHIFT_BAND_DIV_R = 1.7
+#: the Fickian shift is capped at this many dx a step
+SHIFT_CAP = 0.1
+#: a shift counts as a correction (summary.json) when it moves a particle more than this
+#: many dx (round-off shifts a lattice by ~1e-14 dx)
+SHIFT_COUNTED = 1e-3
+
+
+@dataclass
+class Regions:
+    """One step's classification of the particles (boolean flags per particle).
+
+    surface   p = 0 or an extrapolated surface row: free-surface fluid, splashes, dry walls
+    top       free-surface fluid (splashes included)
+    splash    fluid with fewer than SPLASH_NEIGHBOURS fluid neighbours
+    dry       wall particles with no fluid level with or above them, and their dummies
+    near      fluid, not surface, with a surface particle in its support (a truncated one)
+    n_x, n_z  the outward unit normal on free-surface fluid (0 elsewhere)
+    dirichlet rows of the PPE with p = 0; depth: ell > 0 on the extrapolated rows (m)
+    grad_c    grad C over every neighbour (1/m), for the surface scan and shifting
+    lmat      the consistent gradient's correction matrices, set by the solve
+    """
+
+    surface: np.ndarray
+    top: np.ndarray
+    splash: np.ndarray
+    dry: np.ndarray
+    near: np.ndarray
+    n_x: np.ndarray
+    n_z: np.ndarray
+    has_normal: np.ndarray
+    dirichlet: np.ndarray
+    depth: np.ndarray
+    grad_c: tuple
+    lmat: tuple | None = None
 
 
 @dataclass
@@ -147,8 +193,13 @@ class Flume:
     time: float = 0.0
     steps: int = 0
     accel_max: float = 0.0  # largest fluid acceleration of the last step, m/s^2
-    wall_corrections: int = 0  # particles the wall safeguards put back in the last step
-    wall_corrections_total: int = 0  # ... and over the run
+    paddle_work: float = 0.0  # work the paddle's pressure did on the fluid, J/m
+    # what moved particles other than the equations of motion, counted over the run
+    # (particle-steps): the wall put-back and the box clamp (sph.wall_guard), and the
+    # shifting (sph.shifting)
+    corrections: dict = field(
+        default_factory=lambda: {"wall_putback": 0, "box_clamp": 0, "shifting": 0}
+    )
 
     def __post_init__(self) -> None:
         pa = self.particles
@@ -182,6 +233,9 @@ class Flume:
         norm[norm == 0] = 1.0
         self.normal_x, self.normal_z = nx / norm, nz / norm
         self._pairs = NeighbourBuffers()
+        self._wall = pa.kind == WALL
+        self.consistent = self.physics.gradient == "consistent"
+        self._rest_sum = lattice_sum(self.physics.h / self.physics.dx) if self.consistent else 1.0
 
     def _keep_in_box(self, dt: float) -> int:
         """Put fluid particles nearer than dx/4 to the box's left (the paddle's face, when
@@ -218,45 +272,63 @@ class Flume:
     # ------------------------------------------------------------------ the step
     def step(self, dt: float) -> StepInfo:
         """Advance by dt (s) with the projection method; see the module docstring."""
+        clock = _Clock()
+        nb = find_neighbours(self.particles.x, self.particles.z, self.active, self.physics.h, self._pairs)  # fmt: skip
+        clock.lap("neighbours")
+        reg = self.classify(nb)
+        us, ws, visc = self.predict(nb, dt)
+        clock.lap("operators")
+        source, accel, offset = self.source(nb, reg, us, ws, dt)
+        clock.lap("operators")
+        p, pd, info = self.solve(nb, reg, source, accel, offset, dt, clock)
+        gx, gz = self.pressure_gradient(nb, reg, p, pd)
+        self.correct(reg, us, ws, gx, gz, p, dt)
+        clock.lap("update")
+        self.move(nb, reg, dt)
+        # force per unit mass on the fluid (eq. 20): pressure, viscous and gravity
+        f, ph = self.fluid, self.physics
+        acc = np.hypot(visc[0][f] - gx[f] / ph.density, visc[1][f] - ph.gravity - gz[f] / ph.density)  # fmt: skip
+        self.accel_max = float(acc.max()) if acc.size else 0.0
+        self.time += dt
+        self.steps += 1
+        clock.lap("update")
+        return StepInfo(
+            dt=dt,
+            ppe_iterations=info.iterations,
+            ppe_residual=info.residual,
+            amg_rebuilt=info.rebuilt,
+            n_free_surface=int(reg.surface.sum()),
+            timings=clock.stages,
+        )
+
+    # 2. classify ------------------------------------------------------------------
+    def classify(self, nb) -> Regions:
+        """Free surface, splashes, dry walls, normals and the near-surface band, once a
+        step (:class:`Regions`)."""
         pa, ph = self.particles, self.physics
-        rho = ph.density
-        t = {}
-        clock = _time.perf_counter()
-
-        def lap(stage: str) -> None:
-            nonlocal clock
-            now = _time.perf_counter()
-            t[stage] = t.get(stage, 0.0) + now - clock
-            clock = now
-
-        # 1. neighbours
-        nb = find_neighbours(pa.x, pa.z, self.active, ph.h, self._pairs)
-        lap("neighbours")
-
-        # 2. free surface: fluid by div r (sph.freesurface); a wall particle with no fluid
-        #    level with or above it is dry and gets p = 0 too
+        fluid = self.fluid
         pa.div_r = op.divergence_of_position(
             nb.ptr, nb.xij, nb.zij, nb.fij, self.vol, self.active, nb.idx
         )
         grad_c = op.concentration_gradient(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, fluid
         )  # used by the surface scan and by shifting
         surface = free_surface(
-            pa.div_r, self.fluid, ph.free_surface_threshold, nb, self.vol,
+            pa.div_r, fluid, ph.free_surface_threshold, nb, self.vol,
             ph.free_surface_scan, grad_c, ph.free_surface_direct,
         )  # fmt: skip
-        # a splash: a fluid particle with few fluid neighbours carries no pressure
-        splash = self.fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, self.fluid) < 6)
+        splash = fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, fluid) < SPLASH_NEIGHBOURS)
         surface |= splash
-        wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, 0.5 * ph.dx)
-        surface |= (pa.kind == WALL) & ~wet
+        # a wall particle with no fluid level with or above it is dry: p = 0
+        wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, WET_BELOW * ph.dx)
+        dry = (pa.kind == WALL) & ~wet
+        surface |= dry
         pa.free_surface = surface
-        top = self.fluid & surface
+        top = fluid & surface
+        dry[self.dummy] = dry[self.dummy_wall]
         # the surface's outward normal n = -grad C/|grad C| on free-surface fluid, from the
         # fluid and the wet boundary only: a dry wall above the water line (and its
         # dummies) would tilt n away from the wall at a corner
-        dry = (pa.kind == WALL) & ~wet
-        dry[self.dummy] = dry[self.dummy_wall]
         gcx, gcz = op.concentration_gradient_over(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, top, ~dry
         )
@@ -265,8 +337,9 @@ class Flume:
         safe = np.where(has_normal, gnorm, 1.0)
         n_x = np.where(has_normal, -gcx / safe, 0.0)
         n_z = np.where(has_normal, -gcz / safe, 0.0)
+        near = fluid & ~surface & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) > 0)
         dirichlet = surface  # rows with a known pressure: 0
-        depth = None
+        depth = np.zeros(pa.n)
         if ph.free_surface_pressure == "extrapolated":
             # p = 0 on the surface itself, dx/2 beyond a surface particle's centre along n,
             # not on the centre (the paper's, which puts every pressure rho g dx/2 low):
@@ -275,43 +348,38 @@ class Flume:
             # particle with no interior fluid below it, keeps p = 0
             held = top & ~splash
             ell = op.surface_depth(
-                nb.ptr, nb.idx, nb.wij, pa.x, pa.z, n_x, n_z, self.fluid & ~surface, held
+                nb.ptr, nb.idx, nb.wij, pa.x, pa.z, n_x, n_z, fluid & ~surface, held
             )
-            extrapolated = held & (ell > 0.25 * ph.dx)
+            extrapolated = held & (ell > EXTRAPOLATION_MIN * ph.dx)
             depth = np.where(extrapolated, ell, 0.0)
             dirichlet = surface & ~extrapolated
+        return Regions(surface, top, splash, dry, near, n_x, n_z, has_normal, dirichlet, depth, grad_c)  # fmt: skip
 
-        consistent = ph.gradient == "consistent"
-        include = lmat = q = None
-        if consistent:
-            # one neighbour set for the gradient and the Laplacian: fluid, wet walls and
-            # their dummies (a dry wall's p = 0 is no extrapolation of the fluid's)
-            include = ~dry
-            lmat = cs.correction_matrix(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, include, cs.DET_MIN
-            )
-            q = cs.laplacian_correction(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, self.vol, ph.eta2, self.fluid,
-                include, *lmat,
-            )  # fmt: skip
-
-        # 3. predictor (eq. 6): viscous (eq. 18) and gravity on fluid; walls prescribed
-        u_n, w_n = pa.u.copy(), pa.w.copy()
+    # 3. predict ---------------------------------------------------------------------
+    def predict(self, nb, dt: float):
+        """u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
+        prescribed velocity at t^{n+1}.  Returns u*, w* and the viscous acceleration."""
+        pa, ph = self.particles, self.physics
+        self._u_n, self._w_n = pa.u.copy(), pa.w.copy()
         ax, az = op.viscous_acceleration(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, self.vol, pa.u, pa.w, pa.link,
             ph.nu, ph.eta2, self.fluid, self.skip_viscous,
         )  # fmt: skip
         us = pa.u + dt * ax
         ws = pa.w + dt * (az - ph.gravity)
-        wall = pa.kind != FLUID
+        wall = ~self.fluid
+        us[wall] = 0.0
         if self.paddle is not None:
-            v_wall = self.paddle.velocity_at(self.time + dt)
-            us[pa.moving] = v_wall
-        us[wall & ~pa.moving] = 0.0
+            us[pa.moving] = self.paddle.velocity_at(self.time + dt)
         ws[wall] = 0.0
-        lap("operators")
+        return us, ws, (ax, az)
 
-        # 4. source (eqs. 8, 16)
+    # 4. source ----------------------------------------------------------------------
+    def source(self, nb, reg: Regions, us, ws, dt: float):
+        """The PPE's right-hand side -(rho/dt) div u* (eqs. 8, 16), the density-invariant
+        term when on, the walls' (g - a_wall) and the dummies' hydrostatic offsets."""
+        pa, ph = self.particles, self.physics
+        rho = ph.density
         div_us = op.projection_source(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, self.fluid
         )
@@ -323,14 +391,11 @@ class Flume:
             # depend on dt (Asai's form grows as 1/dt^2 when a step is shortened)
             csum = op.kernel_sum(nb.ptr, nb.idx, nb.wij, self.vol, self.active, alpha_d(ph.h))
             tau = np.sqrt(ph.h / max(ph.gravity, 1e-12))
-            rest = lattice_sum(ph.h / ph.dx) if consistent else 1.0
-            relax = ph.density_correction * rho * (rest - csum) / (dt * tau)
-            if consistent:
+            relax = ph.density_correction * rho * (self._rest_sum - csum) / (dt * tau)
+            if self.consistent:
                 # the kernel sum measures density only on a full support: not on the
                 # surface nor within a support of it, where it is low for want of air
-                full = self.fluid & ~surface
-                full &= op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0
-                relax = np.where(full, relax, 0.0)
+                relax = np.where(self.fluid & ~reg.surface & ~reg.near, relax, 0.0)
             source -= relax
         # wall rows are Neumann rows: dp/dn from (g - a_wall), a_wall the paddle's
         accel_x = np.zeros(pa.n)
@@ -347,223 +412,225 @@ class Flume:
             offset[d] = rho * (
                 accel_x[d] * (pa.x[d] - pa.x[w_]) + accel_z[d] * (pa.z[d] - pa.z[w_])
             )
-        lap("operators")
+        return source, (accel_x, accel_z), offset
 
-        # 5. PPE (eq. 19), warm-started from the last pressure
+    # 5. solve -----------------------------------------------------------------------
+    def solve(self, nb, reg: Regions, source, accel, offset, dt: float, clock):
+        """The PPE (eq. 19, or the consistent Laplacian) as one sparse matrix, warm-started
+        from the last pressure.  Returns p, the pressure each particle carries as a
+        neighbour (a dummy's is its wall's plus its offset) and the solve's record."""
+        pa, ph = self.particles, self.physics
+        include = q = None
+        if self.consistent:
+            # one neighbour set for the gradient and the Laplacian: fluid, wet walls and
+            # their dummies (a dry wall's p = 0 is no extrapolation of the fluid's)
+            include = ~reg.dry
+            reg.lmat = cs.correction_matrix(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, include, cs.DET_MIN
+            )  # fmt: skip
+            q = cs.laplacian_correction(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, self.vol, ph.eta2, self.fluid,
+                include, *reg.lmat,
+            )  # fmt: skip
         a, rhs = assemble(
-            nb, self.vol, pa.link, pa.kind, self.unknown, dirichlet, ph.eta2, source, offset,
-            (accel_x, accel_z), rho, ph.h, (u_n, w_n), (self.normal_x, self.normal_z), dt,
-            depth, 0.5 * ph.dx, include, q,
+            nb, self.vol, pa.link, pa.kind, self.unknown, reg.dirichlet, ph.eta2, source,
+            offset, accel, ph.density, ph.h, (self._u_n, self._w_n),
+            (self.normal_x, self.normal_z), dt, reg.depth, 0.5 * ph.dx, include, q,
         )  # fmt: skip
-        lap("ppe_assembly")
+        clock.lap("ppe_assembly")
         p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
-        lap("ppe_solve")
+        clock.lap("ppe_solve")
         p = np.zeros(pa.n)
         p[self.active] = p_act
-        p[dirichlet] = 0.0
+        p[reg.dirichlet] = 0.0
         p[self.dummy] = p[self.dummy_wall]
         pa.p = p
-        pd = p + offset  # what each particle's pressure is as a neighbour
-        # eq. 15's sum of p_i + p_j is not blind to a constant: it is the difference form
-        # plus 2 p_i grad C_i, a repulsion in proportion to p_i. Each particle measures its
-        # sum from a reference p_ref:
-        # - near the surface, the surface's own pressure (the Shepard average over its
-        #   surface neighbours), so that moving p = 0 from the surface particles to the
-        #   surface moves where p is zero, not the force (measured without it: the second
-        #   row rose at 1.0 m/s^2 in a still tank's first step);
-        # - at depth, no more than repulsion_cap rho g dx below p_i: the full repulsion of
-        #   a deep particle's hydrostatic pressure is what made the square lattice shear
-        #   along its diagonals out of a still tank's bottom corners (0.10 m/s after 1 s
-        #   at dx = 0.01; 0.019 with the cap at 2 rho g dx, a background pressure of two
-        #   rows of water, which still keeps particles from clumping: at 1, 0.15 m/s)
-        p_ref = np.zeros(pa.n)
-        if ph.free_surface_pressure == "extrapolated":
-            p_ref, _, near = op.shepard_average(nb.ptr, nb.idx, nb.wij, p, p, top, self.fluid)
-            p_ref[~near] = 0.0
-        floor_ref = p_ref.copy()  # a wall counts as at least its surface's pressure
-        if ph.repulsion_cap > 0:
-            cap = ph.repulsion_cap * rho * ph.gravity * ph.dx
-            p_ref = np.where(self.fluid, np.maximum(p_ref, p - cap), p_ref)
-        wall_floor = ~self.fluid  # a wall cannot pull: the Neumann extrapolation above
-        # the water line gives negative wall pressures that would suck fluid into the wall
+        return p, p + offset, info
 
-        # 6. corrector (eqs. 9, 15)
-        def gradient(symmetric: bool, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return op.pressure_gradient_gauged(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, symmetric, mask,
-                p_ref, wall_floor, floor_ref,
-            )  # fmt: skip
-
-        def difference_form_on(mask, gx, gz):
-            hx, hz = gradient(False, mask)
-            return np.where(mask, hx, gx), np.where(mask, hz, gz)
-
-        if consistent:
+    # 6. correct ---------------------------------------------------------------------
+    def pressure_gradient(self, nb, reg: Regions, p, pd):
+        """grad p on fluid (Pa/m): the consistent gradient over the PPE's neighbour set
+        (:mod:`.sph.consistent`), or eq. 15 with its surface and depth treatments
+        (:func:`eq15_gradient`).  A splash (a drop of fewer than SPLASH_NEIGHBOURS fluid
+        neighbours) feels no pressure: its neighbours' pressures, read across a support it
+        mostly lacks, shot such drops out of the dam-break tank."""
+        if self.consistent:
             gx, gz = cs.corrected_gradient(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, self.fluid, include,
-                *lmat,
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, self.fluid, ~reg.dry,
+                *reg.lmat,
             )  # fmt: skip
         else:
-            gx, gz = gradient(ph.gradient not in ("difference", "corrected"), self.fluid)
-        if consistent:
-            pass
-        elif ph.rim_pressure == "neighbours" and ph.gradient == "symmetric":
-            # a particle the cone scan keeps interior although its support is truncated
-            # (div r below the free-surface threshold) leaves its own pressure out of
-            # eq. 15: sum_j V_j p_j grad W_ij, the symmetric and difference forms averaged.
-            # Eq. 15's own term, 2 p_i grad C_i, has no counterpart in the PPE's stencil,
-            # and made such a particle's pressure flip sign and grow 1.5 times a step (a
-            # wet-bed dam break at dx = 0.01 blew up so at t = 0.17 s)
-            rim = self.fluid & ~surface & (pa.div_r < ph.free_surface_threshold)
-            hx, hz = gradient(False, rim)
-            gx = np.where(rim, 0.5 * (gx + hx), gx)
-            gz = np.where(rim, 0.5 * (gz + hz), gz)
-        if ph.gradient in ("corrected", "hybrid"):
-            # hybrid: the renormalised form on the surface layer and the one below it (whose
-            # supports the surface truncates), eq. 15 in the bulk
-            band = surface | (self.fluid & (pa.div_r < 1.95))
-            mask = self.fluid if ph.gradient == "corrected" else band
-            lxx, lxz, lzx, lzz = op.gradient_correction(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, mask
-            )
-            if ph.gradient == "hybrid":
-                # eq. 15 inside; at the free surface, where eq. 15 sees half a support and
-                # lets the surface layer fall at ~g/2, the renormalised difference form
-                gx, gz = difference_form_on(band, gx, gz)
-            gx, gz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
-        if (
-            not consistent
-            and ph.surface_pressure_gradient == "mirrored"
-            and ph.gradient
-            in (
-                "symmetric",
-                "difference",
-            )
-        ):
-            # a free-surface particle sees half a kernel support: eq. 15 there gives about
-            # half the normal pressure gradient that holds it up (still water's top row
-            # falls at ~g/2).  The missing half, mirrored through the surface with p
-            # antisymmetric (p = 0 on it), gives as much again in the normal direction
-            # n = -grad C/|grad C|: double the normal part.  (The image's tangential part
-            # would cancel the particle's own; we keep that, as it carries the particle's
-            # response to its neighbours.)  The renormalised gradients ("corrected",
-            # "hybrid") make up for the half support already, so they are left alone.
-            if ph.free_surface_pressure != "particle":
-                # p_i is not 0 there: the difference form, which no constant shifts
-                gx, gz = difference_form_on(top, gx, gz)
-            g_n = gx * n_x + gz * n_z
-            gx = gx + g_n * n_x
-            gz = gz + g_n * n_z
-        if not consistent and ph.surface_pressure_gradient == "interpolated":
-            # a free-surface particle sees half a kernel support: eq. 15 there gives about
-            # half the pressure gradient that holds it up (still water's top row falls at
-            # ~g/2); it takes instead the Shepard average of grad p on the fluid below it
-            # (its own where it has no such neighbour)
-            sx, sz, ok = op.shepard_average(
-                nb.ptr, nb.idx, nb.wij, gx, gz, self.fluid & ~surface, self.fluid & surface
-            )
-            gx = np.where(ok, sx, gx)
-            gz = np.where(ok, sz, gz)
-        if ph.hydrostatic_correction and ph.gradient in ("symmetric", "difference"):
-            # p's hydrostatic part, rho g (z0 - z), with its exact gradient -rho g e_z: on
-            # a distorted support eq. 15 makes of that linear field rho g M e_z instead
-            # (M = sum_j V_j r_ij (x) grad W_ij: -I on a regular one, 1 % off for
-            # h = 1.3 dx; tilted by a sheared lattice), a force in proportion to the
-            # depth. Replaced on "deep" fluid: not a surface particle, and none among its
-            # neighbours (a truncated support is the surface treatment's: there the same
-            # replacement made a still tank move at 0.03 m/s within 0.12 s). With it, a
-            # still tank's pressure is within 0.06 % at dx = 0.01. The renormalised
-            # gradients ("corrected", "hybrid") are left alone.
-            deep = self.fluid & ~surface
-            deep &= op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0
-            # eq. 15's difference form of z is -M e_z, so that of rho g (z0 - z) is rho g M
-            zx, zz = op.gradient_difference(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.z, deep
-            )
-            gx = np.where(deep, gx + rho * ph.gravity * zx, gx)
-            gz = np.where(deep, gz - rho * ph.gravity * (1.0 - zz), gz)
-        # a splash, a particle with fewer than 6 fluid neighbours, is a drop in air: no
-        # pressure acts on it (its p = 0 on every side); its neighbours' pressures, read
-        # across a support it mostly lacks, shot such drops out of the dam-break tank
-        # (3 runs in 7 at dx = 0.04 when the jet hit the far wall; 1 in 7 without them)
-        gx[splash] = 0.0
-        gz[splash] = 0.0
-        f = self.fluid
-        pa.u[f] = us[f] - dt / rho * gx[f]
-        pa.w[f] = ws[f] - dt / rho * gz[f]
-        pa.u[wall] = us[wall]
-        pa.w[wall] = ws[wall]
-        lap("update")
+            gx, gz = eq15_gradient(self, nb, reg, p, pd)
+        gx[reg.splash] = 0.0
+        gz[reg.splash] = 0.0
+        return gx, gz
 
-        # 7. move
+    def correct(self, reg: Regions, us, ws, gx, gz, p, dt: float) -> None:
+        """u^{n+1} = u* - dt/rho grad p (eq. 9) on fluid; walls keep their prescribed
+        velocity.  Also books the work the paddle's pressure did over the step."""
+        pa, ph, f = self.particles, self.physics, self.fluid
+        if self.paddle is not None:
+            # the paddle's wall particles' pressure on a face dx long, along the normal
+            # into the fluid, times the paddle's velocity
+            mv = pa.moving & (pa.kind == WALL)
+            force_x = float(np.sum(p[mv] * self.normal_x[mv])) * ph.dx
+            self.paddle_work += force_x * self.paddle.velocity_at(self.time + 0.5 * dt) * dt
+        pa.u[f] = us[f] - dt / ph.density * gx[f]
+        pa.w[f] = ws[f] - dt / ph.density * gz[f]
+        pa.u[~f] = us[~f]
+        pa.w[~f] = ws[~f]
+
+    # 7. move ------------------------------------------------------------------------
+    def move(self, nb, reg: Regions, dt: float) -> None:
+        """r^{n+1} = r^n + dt (u^n + u^{n+1})/2 (or eq. 10), the Fickian shift, the
+        paddle's prescribed position, and the wall guard when on (all counted)."""
+        pa, ph, f = self.particles, self.physics, self.fluid
         if ph.position_update == "trapezoid":
-            pa.x[f] += 0.5 * dt * (u_n[f] + pa.u[f])
-            pa.z[f] += 0.5 * dt * (w_n[f] + pa.w[f])
+            pa.x[f] += 0.5 * dt * (self._u_n[f] + pa.u[f])
+            pa.z[f] += 0.5 * dt * (self._w_n[f] + pa.w[f])
         else:  # eq. 10
             pa.x[f] += dt * pa.u[f]
             pa.z[f] += dt * pa.w[f]
         if ph.shifting > 0:
-            # no shift within a kernel support of the free surface: there grad C is the
-            # surface's, not disorder's, and would push particles into the surface layer
-            near_surface = op.fluid_neighbour_count(nb.ptr, nb.idx, surface & self.fluid) > 0
-            shift_band = surface | (pa.div_r < 1.7) | near_surface
-            sx, sz = op.shifting_displacement(
-                grad_c[0], grad_c[1], self.fluid, shift_band,
-                ph.shifting * ph.h**2, 0.1 * ph.dx,
-            )  # fmt: skip
-            if consistent and ph.surface_shift:
-                # the band: the part of the shift tangential to the surface (Lind et al.
-                # 2012), the normal smoothed over the surface particles of the support
-                band = self.fluid & shift_band
-                mx, mz, ok = op.shepard_average(nb.ptr, nb.idx, nb.wij, n_x, n_z, has_normal, band)
-                mx = np.where(has_normal, mx + n_x, mx)
-                mz = np.where(has_normal, mz + n_z, mz)
-                mn = np.hypot(mx, mz)
-                ok = band & (mn > 0)
-                mn = np.where(ok, mn, 1.0)
-                mx, mz = mx / mn, mz / mn
-                dcn = grad_c[0] * mx + grad_c[1] * mz
-                tx = -ph.shifting * ph.h**2 * (grad_c[0] - dcn * mx)
-                tz = -ph.shifting * ph.h**2 * (grad_c[1] - dcn * mz)
-                tm = np.hypot(tx, tz)
-                cap = 0.1 * ph.dx
-                scale = np.where(tm > cap, cap / np.maximum(tm, 1e-300), 1.0)
-                sx = np.where(ok, tx * scale, sx)
-                sz = np.where(ok, tz * scale, sz)
+            sx, sz = self.shift(nb, reg)
             # carry the velocity with the shift: u(r + dr) = u + dr . grad u
             gux, guz, gwx, gwz = op.velocity_gradient(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, self.fluid
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, f
             )
             pa.u[f] += sx[f] * gux[f] + sz[f] * guz[f]
             pa.w[f] += sx[f] * gwx[f] + sz[f] * gwz[f]
             pa.x[f] += sx[f]
             pa.z[f] += sz[f]
+            moved = np.hypot(sx, sz) > SHIFT_COUNTED * ph.dx
+            self.corrections["shifting"] += int(np.count_nonzero(moved))
         if self.paddle is not None and pa.moving.any():
             pa.x[pa.moving] = self._x0_moving + self.paddle.position_at(self.time + dt)
-        # safeguard: no fluid particle closer than dx/2 to a wall line (count kept)
-        self.wall_corrections = op.keep_off_walls(
-            nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z, pa.kind,
-            WALL, self.fluid, 0.5 * ph.dx,
-        )  # fmt: skip
-        # last resort: no fluid particle within dx/4 of the box's sides and bed (measured:
-        # at eps = 0.4 a corner particle slipped under the paddle, between its lowest
-        # particle and the bed, at t = 1.41 s); the count joins wall_corrections
-        self.wall_corrections += self._keep_in_box(dt)
-        self.wall_corrections_total += self.wall_corrections
-        # force per unit mass on the fluid (eq. 20): pressure, viscous and gravity
-        acc = np.hypot(ax[f] - gx[f] / rho, az[f] - ph.gravity - gz[f] / rho)
-        self.accel_max = float(acc.max()) if acc.size else 0.0
-        self.time += dt
-        self.steps += 1
-        lap("update")
-        return StepInfo(
-            dt=dt,
-            ppe_iterations=info.iterations,
-            ppe_residual=info.residual,
-            amg_rebuilt=info.rebuilt,
-            n_free_surface=int(surface.sum()),
-            timings=t,
+        if ph.wall_guard:
+            # safeguard: no fluid particle closer than dx/2 to a wall line
+            self.corrections["wall_putback"] += op.keep_off_walls(
+                nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z,
+                pa.kind, WALL, f, 0.5 * ph.dx,
+            )  # fmt: skip
+            # last resort: no fluid particle within dx/4 of the box's sides and bed
+            # (measured: at eps = 0.4 a corner particle slipped under the paddle, between
+            # its lowest particle and the bed, at t = 1.41 s)
+            self.corrections["box_clamp"] += self._keep_in_box(dt)
+
+    def shift(self, nb, reg: Regions):
+        """The Fickian shift dr = -A h^2 grad C (Lind et al. 2012), capped at 0.1 dx, m.
+
+        Beyond a kernel support of the free surface, the whole shift; within it none, or
+        (sph.surface_shift) its part along the surface, the normal smoothed over the
+        support's surface particles and grad C taken over the support the pressure sees
+        (a dry wall above the water would push a corner's particles off the wall); none
+        for a particle with a wall particle in its support."""
+        pa, ph = self.particles, self.physics
+        coeff, cap = ph.shifting * ph.h**2, SHIFT_CAP * ph.dx
+        band = reg.surface | (pa.div_r < SHIFT_BAND_DIV_R) | reg.near
+        sx, sz = op.shifting_displacement(
+            reg.grad_c[0], reg.grad_c[1], self.fluid, band, coeff, cap
         )
+        if not (self.consistent and ph.surface_shift):
+            return sx, sz
+        band &= self.fluid
+        mx, mz, _ = op.shepard_average(
+            nb.ptr, nb.idx, nb.wij, reg.n_x, reg.n_z, reg.has_normal, band
+        )
+        mx = mx + reg.n_x  # a surface particle's own normal counts as well
+        mz = mz + reg.n_z
+        norm = np.hypot(mx, mz)
+        # not where the surface meets a wall: there the surface's tangent points into the
+        # wall, and the shift pushed the contact line's particle into the paddle
+        ok = band & (norm > 0) & (op.fluid_neighbour_count(nb.ptr, nb.idx, self._wall) == 0)
+        norm = np.where(ok, norm, 1.0)
+        mx, mz = mx / norm, mz / norm
+        bcx, bcz = op.concentration_gradient_over(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, band, ~reg.dry
+        )
+        dcn = bcx * mx + bcz * mz
+        tx = -coeff * (bcx - dcn * mx)
+        tz = -coeff * (bcz - dcn * mz)
+        size = np.hypot(tx, tz)
+        scale = np.where(size > cap, cap / np.maximum(size, 1e-300), 1.0)
+        return np.where(ok, tx * scale, sx), np.where(ok, tz * scale, sz)
 
 
-__all__ = ["Flume", "Physics", "StepInfo", "Paddle", "FLUID", "WALL", "DUMMY"]
+def eq15_gradient(flume: Flume, nb, reg: Regions, p, pd):
+    """grad p by eq. 15 (or its difference form) with the treatments the paper's form
+    needs (sph.gradient = symmetric | difference), Pa/m:
+
+    - each particle's sum measured from its surface's pressure (the Shepard average over
+      its surface neighbours), so that moving p = 0 from the surface particles to the
+      surface moves where p is zero, not the force;
+    - the own-pressure term (eq. 15's repulsion, 2 p_i grad C_i) capped at
+      sph.repulsion_cap rho g dx: uncapped, a deep particle's hydrostatic pressure made the
+      square lattice shear along its diagonals out of a still tank's bottom corners;
+    - a wall never pulls: it counts as at least its surface's pressure;
+    - sph.surface_pressure_gradient = mirrored: on free-surface particles the normal part
+      doubled (the missing half support mirrored with p antisymmetric about the surface);
+    - sph.hydrostatic_correction: on fluid with a full support, the lattice error on the
+      hydrostatic part of p replaced by its exact gradient.
+    """
+    pa, ph = flume.particles, flume.physics
+    rho = ph.density
+    fluid = flume.fluid
+    p_ref = np.zeros(pa.n)
+    if ph.free_surface_pressure == "extrapolated":
+        p_ref, _, has = op.shepard_average(nb.ptr, nb.idx, nb.wij, p, p, reg.top, fluid)
+        p_ref[~has] = 0.0
+    floor_ref = p_ref.copy()
+    if ph.repulsion_cap > 0:
+        cap = ph.repulsion_cap * rho * ph.gravity * ph.dx
+        p_ref = np.where(fluid, np.maximum(p_ref, p - cap), p_ref)
+
+    def gradient(symmetric: bool, mask):
+        return op.pressure_gradient_gauged(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, p, pd, symmetric, mask,
+            p_ref, ~fluid, floor_ref,
+        )  # fmt: skip
+
+    gx, gz = gradient(ph.gradient == "symmetric", fluid)
+    if ph.surface_pressure_gradient == "mirrored":
+        top = reg.top
+        if ph.free_surface_pressure != "particle":
+            # p_i is not 0 there: the difference form, which no constant shifts
+            hx, hz = gradient(False, top)
+            gx, gz = np.where(top, hx, gx), np.where(top, hz, gz)
+        g_n = gx * reg.n_x + gz * reg.n_z
+        gx = gx + g_n * reg.n_x
+        gz = gz + g_n * reg.n_z
+    if ph.hydrostatic_correction:
+        # eq. 15's difference form of z is -M e_z, so that of rho g (z0 - z) is rho g M
+        deep = fluid & ~reg.surface & ~reg.near
+        zx, zz = op.gradient_difference(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, pa.z, deep
+        )
+        gx = np.where(deep, gx + rho * ph.gravity * zx, gx)
+        gz = np.where(deep, gz - rho * ph.gravity * (1.0 - zz), gz)
+    return gx, gz
+
+
+class _Clock:
+    """Wall seconds per stage of a step (StepInfo.timings)."""
+
+    def __init__(self) -> None:
+        self.stages: dict[str, float] = {}
+        self._last = _time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = _time.perf_counter()
+        self.stages[stage] = self.stages.get(stage, 0.0) + now - self._last
+        self._last = now
+
+
+__all__ = [
+    "Flume",
+    "Physics",
+    "Regions",
+    "StepInfo",
+    "eq15_gradient",
+    "Paddle",
+    "FLUID",
+    "WALL",
+    "DUMMY",
+]

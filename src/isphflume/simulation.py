@@ -31,6 +31,7 @@ import numpy as np
 
 from . import geometry
 from .config import Case
+from .diagnostics.budget import budget, budget_summary
 from .model import Flume, Physics
 from .output.files import write_json_atomic
 from .sph.ppe import PPESolveError, PressureSolver
@@ -319,7 +320,10 @@ class _Run:
         self.next_snapshot = 0.0
         self.next_sample = 0.0
         self.next_checkpoint = 0.0
-        self.samples: dict[str, list] = {"t": [], "max_speed": [], "front": [], "column": []}
+        self.samples: dict[str, list] = {
+            "t": [], "max_speed": [], "front": [], "column": [],
+            "kinetic": [], "potential": [], "volume": [], "paddle_work": [],
+        }  # fmt: skip
         self.ppe_iterations: list[int] = []
         self.dts: list[float] = []
         self.wall_before = 0.0  # wall seconds spent before the checkpoint resumed from
@@ -341,8 +345,8 @@ class _Run:
                 "time": fl.time,
                 "steps": fl.steps,
                 "accel_max": fl.accel_max,
-                "wall_corrections": fl.wall_corrections,
-                "wall_corrections_total": fl.wall_corrections_total,
+                "corrections": dict(fl.corrections),
+                "paddle_work": fl.paddle_work,
                 "solver": fl.solver.state(),
             },
             "run": {
@@ -372,8 +376,8 @@ class _Run:
             setattr(pa, name, np.array(array, copy=True))
         f = state["flume"]
         fl.time, fl.steps, fl.accel_max = f["time"], f["steps"], f["accel_max"]
-        fl.wall_corrections = f["wall_corrections"]
-        fl.wall_corrections_total = f["wall_corrections_total"]
+        fl.corrections = {k: int(v) for k, v in f["corrections"].items()}
+        fl.paddle_work = float(f["paddle_work"])
         fl.solver.restore(f["solver"])
         r = state["run"]
         self.next_snapshot, self.next_sample = r["next_snapshot"], r["next_sample"]
@@ -400,6 +404,9 @@ class _Run:
             self.probe.sample()
         self.samples["t"].append(fl.time)
         self.samples["max_speed"].append(float(np.hypot(pa.u[f], pa.w[f]).max()))
+        for name, value in budget(fl).items():
+            self.samples[name].append(value)
+        self.samples["paddle_work"].append(fl.paddle_work)
         if case.kind == "dambreak":
             self.samples["front"].append(surge_front(fl, case))
             self.samples["column"].append(column_height(fl, case))
@@ -564,7 +571,8 @@ class _Run:
             "dt_mean": float(np.mean(dts)) if dts else None,
             "ppe_iterations_mean": float(np.mean(its)) if its else None,
             "amg_builds": fl.solver.builds,
-            "wall_corrections": fl.wall_corrections_total,  # safeguard moves, all steps
+            # what moved particles other than the equations, particle-steps by mechanism
+            "corrections": dict(fl.corrections),
             "wall_seconds": wall_seconds,
             "resumed": self.resumed_from is not None,
         }
@@ -572,6 +580,7 @@ class _Run:
         summary["max_speed_history"] = [
             list(r) for r in zip(samples["t"], samples["max_speed"], strict=True)
         ]
+        summary["budget"] = budget_summary(samples)
         if case.kind == "hydrostatic":
             summary["pressure_error_rel"] = hydrostatic_error(fl, case)
         if case.kind == "dambreak":
@@ -586,6 +595,10 @@ def _version() -> str:
     from . import __version__
 
     return __version__
+
+
+#: the wave's propagation is judged until its crest is this far from the end wall, m
+WALL_MARGIN = 0.5
 
 
 class SolitaryProbe:
@@ -750,6 +763,7 @@ class SolitaryProbe:
                     f"{a:.3g}": 100.0 * (b - h0) / h0
                     for a, b in zip(t[formed][::10], hc[formed][::10], strict=True)
                 }
+            measured["propagation"] = self._propagation(t, xc, hc, formed, measured)
         measured["height_error_percent"] = {
             k: v["height_error_percent"] for k, v in self.snapshots.items()
         }
@@ -767,6 +781,39 @@ class SolitaryProbe:
             "snapshots": self.snapshots,
             "velocity_profiles": self.velocity,
         }
+
+    def _propagation(self, t, xc, hc, formed, measured) -> dict[str, Any]:
+        """The wave from its formation until its crest is ``WALL_MARGIN`` from the end wall:
+        the crest height's largest departure from its height at formation (percent), the
+        slope of a straight line fitted to it (percent of H per second), and the celerity
+        against the exact solitary wave's (theory.solitary.exact_values, Clamond & Dutykh's
+        method) as well as Grimshaw's."""
+        from .theory.solitary import exact_values
+
+        wave = self.wave
+        out: dict[str, Any] = {"wall_margin": WALL_MARGIN}
+        froude, _ = exact_values(self.case.wave.epsilon)
+        exact_c = froude * np.sqrt(self.case.fluid.gravity * self.depth)
+        out["celerity_exact"] = exact_c if np.isfinite(exact_c) else None
+        if np.isfinite(exact_c) and np.isfinite(measured.get("celerity", np.nan)):
+            out["celerity_error_exact_percent"] = 100.0 * (measured["celerity"] / exact_c - 1.0)
+        # from formation (not cut at the wall's first reflection window: 0.5 m is nearer)
+        run = (t >= self.flume.paddle.duration) & (xc > 5.0 * self.depth) & np.isfinite(hc)
+        run &= np.cumsum(run & (xc > self.length - WALL_MARGIN)) == 0
+        if run.sum() < 3:
+            return out
+        t_run, h_run = t[run], hc[run]
+        h0 = float(h_run[0])
+        slope = float(np.polyfit(t_run, h_run, 1)[0])
+        out.update(
+            t_start=float(t_run[0]),
+            t_end=float(t_run[-1]),
+            height_at_formation=h0,
+            height_at_formation_error_percent=100.0 * (h0 / wave.height - 1.0),
+            height_departure_max_percent=float(100.0 * np.max(np.abs(h_run / h0 - 1.0))),
+            height_slope_percent_per_s=100.0 * slope / wave.height,
+        )
+        return out
 
     def write_gauges(self, path: Path) -> None:
         head = "t_s,paddle_m,x_crest_m,eta_crest_m," + ",".join(

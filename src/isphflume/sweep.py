@@ -71,6 +71,7 @@ import numpy as np
 from isphflume import __version__
 from isphflume.config import Case, CaseError, _parse_value, _toml_value, load_case, to_toml
 from isphflume.output.files import read_json, write_json_atomic, write_text_atomic
+from isphflume.theory.solitary import exact_values
 
 __all__ = [
     "DECAY_WINDOW",
@@ -830,25 +831,6 @@ def _cores() -> int:
 
 
 # ----------------------------------------------------------------------------- the table
-
-
-def exact_values(epsilon: float) -> tuple[float, float]:
-    """(F, beta h) of the exact solitary wave of height ``epsilon`` = H/h: a cubic spline
-    through theory.solitary.EXACT_FROUDE (exact at the tabulated eps = 0.1, ..., 0.7);
-    (NaN, NaN) outside that range."""
-    from scipy.interpolate import CubicSpline
-
-    from isphflume.theory.solitary import EXACT_FROUDE
-
-    eps = EXACT_FROUDE[:, 0]
-    if not eps[0] - 1e-12 <= epsilon <= eps[-1] + 1e-12:
-        return float("nan"), float("nan")
-    hit = np.flatnonzero(np.abs(eps - epsilon) < 1e-9)
-    if hit.size:
-        return float(EXACT_FROUDE[hit[0], 1]), float(EXACT_FROUDE[hit[0], 2])
-    f = CubicSpline(eps, EXACT_FROUDE[:, 1])(epsilon)
-    b = CubicSpline(eps, EXACT_FROUDE[:, 2])(epsilon)
-    return float(f), float(b)
 
 
 def _theory(case: Case, epsilon: float | None = None) -> dict[str, float]:

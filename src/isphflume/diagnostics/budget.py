@@ -43,4 +43,35 @@ def budget(flume) -> dict[str, float]:
     return {"kinetic": kinetic, "potential": potential, "volume": volume}
 
 
-__all__ = ["budget"]
+def budget_summary(samples: dict[str, list]) -> dict[str, object]:
+    """The budget's history from a run's samples, for ``summary.json``.
+
+    Times (s); kinetic, potential (from its first value), total E and the paddle's work
+    W (J/m); the scheme's balance E - W (J/m: < 0 dissipated, > 0 created) and the volume
+    (m^2) with its change from the first sample in percent.
+    """
+    t = np.asarray(samples.get("t", []), dtype=float)
+    if t.size == 0 or len(samples.get("kinetic", [])) != t.size:
+        return {}
+    ek = np.asarray(samples["kinetic"], dtype=float)
+    ep = np.asarray(samples["potential"], dtype=float)
+    ep = ep - ep[0]
+    work = np.asarray(samples["paddle_work"], dtype=float)
+    vol = np.asarray(samples["volume"], dtype=float)
+    total = ek + ep
+    return {
+        "t": t.tolist(),
+        "kinetic": ek.tolist(),
+        "potential": ep.tolist(),
+        "total": total.tolist(),
+        "paddle_work": work.tolist(),
+        "balance": (total - work).tolist(),
+        "volume": vol.tolist(),
+        "volume_change_percent": float(100.0 * (vol[-1] / vol[0] - 1.0)),
+        "final_balance_over_work": float((total[-1] - work[-1]) / work[-1])
+        if abs(work[-1]) > 0
+        else None,
+    }
+
+
+__all__ = ["budget", "budget_summary"]

@@ -7,7 +7,8 @@ The only solver-side module that imports matplotlib (Agg backend, PNG files).
   ``particles.png`` (the final particles coloured by pressure);
 - dambreak: ``front.png`` (the surge front x/a against t sqrt(2g/a) beside Ritter or
   Stoker and Martin & Moyce's experiment), ``column.png`` (the column height at the back
-  wall) and ``particles.png``.
+  wall) and ``particles.png``;
+- every kind: ``budget.png`` (energy, the paddle's work and the fluid volume over time).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["figures", "particles_figure", "hydrostatic_figure", "dambreak_figures"]
+__all__ = ["budget_figure", "dambreak_figures", "figures", "hydrostatic_figure", "particles_figure"]
 
 
 def _save(fig, path: Path) -> Path:
@@ -226,11 +227,36 @@ def solitary_figures(case, flume, summary: dict[str, Any], folder: Path) -> list
     return out
 
 
+def budget_figure(summary: dict[str, Any], path: Path) -> Path | None:
+    """``budget.png``: kinetic, potential and total energy and the paddle's work (J/m)
+    over time, and the fluid volume's change (percent), from summary["budget"]."""
+    b = summary.get("budget") or {}
+    if not b.get("t"):
+        return None
+    t = np.asarray(b["t"])
+    fig, (ax, av) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    ax.plot(t, b["kinetic"], label="kinetic")
+    ax.plot(t, b["potential"], label="potential (from t = 0)")
+    ax.plot(t, b["total"], "k", label="total E")
+    ax.plot(t, b["paddle_work"], "k--", label="paddle work W")
+    ax.plot(t, b["balance"], "r", label="E - W (created > 0, dissipated < 0)")
+    ax.set_ylabel("energy per unit width (J/m)")
+    ax.legend(fontsize=8)
+    vol = np.asarray(b["volume"])
+    av.plot(t, 100.0 * (vol / vol[0] - 1.0))
+    av.set_ylabel("fluid volume change (%)")
+    av.set_xlabel("t (s)")
+    return _save(fig, path)
+
+
 def figures(case, flume, summary: dict[str, Any], folder: str | Path) -> list[Path]:
-    """Every figure for this case kind; returns the paths written."""
+    """Every figure for this case kind, and the energy budget; returns the paths written."""
     folder = Path(folder)
     if case.kind == "hydrostatic":
-        return hydrostatic_figure(case, flume, summary, folder)
-    if case.kind == "dambreak":
-        return dambreak_figures(case, flume, summary, folder)
-    return solitary_figures(case, flume, summary, folder)
+        out = hydrostatic_figure(case, flume, summary, folder)
+    elif case.kind == "dambreak":
+        out = dambreak_figures(case, flume, summary, folder)
+    else:
+        out = solitary_figures(case, flume, summary, folder)
+    budget = budget_figure(summary, folder / "budget.png")
+    return out + ([budget] if budget is not None else [])

@@ -27,7 +27,7 @@ extrapolated surface rows and the walls' Neumann rows are), the hydrostatic pres
 the discrete PPE's solution and its discrete gradient is exactly rho g: a still tank is
 a discrete equilibrium whatever its particle arrangement near the walls and surface.
 
-Units: SI; L is dimensionless, q in 1/m^2 (c_ij r_ij, c in 1/m^2... times m).
+Units: SI; L is dimensionless, q = L^T b in 1/m (b = sum_j c_ij r_ji, c_ij in 1/m^2).
 """
 
 from __future__ import annotations
@@ -46,13 +46,14 @@ def correction_matrix(ptr, idx, xij, zij, fij, vol, mask, include, det_min):
     """L_i = M_i^-1 over the neighbours j with ``include[j]``, for i in ``mask``.
 
     M_i = sum_j V_j r_ji (x) grad_i W_ij = -sum_j V_j F_ij r_ij (x) r_ij (symmetric).
-    Returned as (lxx, lxz, lzz) (L is symmetric); the identity outside ``mask`` and where
-    det M_i < det_min.
+    Returned as (lxx, lxz, lzz, ok) (L is symmetric): the identity, and ok False,
+    outside ``mask`` and where det M_i < det_min.
     """
     n = ptr.size - 1
     lxx = np.ones(n)
     lxz = np.zeros(n)
     lzz = np.ones(n)
+    ok = np.zeros(n, dtype=np.bool_)
     for i in prange(n):
         if not mask[i]:
             continue
@@ -73,11 +74,12 @@ def correction_matrix(ptr, idx, xij, zij, fij, vol, mask, include, det_min):
         lxx[i] = szz / det
         lxz[i] = -sxz / det
         lzz[i] = sxx / det
-    return lxx, lxz, lzz
+        ok[i] = True
+    return lxx, lxz, lzz, ok
 
 
 @njit(cache=True, parallel=True)
-def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, lxz, lzz):
+def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, lxz, lzz, ok):
     """G_i a = L_i sum_{j: include[j]} V_j (ad_j - a_i) grad_i W_ij on ``mask``.
 
     ``ad[j]`` is the value neighbour j carries (a dummy's pressure is its wall's plus
@@ -104,8 +106,11 @@ def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, 
 
 
 @njit(cache=True, parallel=True)
-def laplacian_correction(ptr, idx, xij, zij, rij2, fij, vol, eta2, mask, include, lxx, lxz, lzz):
-    """q_i = L_i^T b_i, b_i = sum_{j: include[j]} c_ij r_ji, for i in ``mask`` (1/m).
+def laplacian_correction(
+    ptr, idx, xij, zij, rij2, fij, vol, eta2, mask, include, lxx, lxz, lzz, ok
+):
+    """q_i = L_i^T b_i, b_i = sum_{j: include[j]} c_ij r_ji, for i in ``mask`` where L_i
+    is a true inverse (``ok``); 0 elsewhere, where the row stays eq. 19's (1/m).
 
     With it the consistent Laplacian's coefficient of (p_i - p_j) in row i is
     c_ij - V_j F_ij (q_i . r_ij): zero lap for a linear field on any support.  b_i (and
@@ -115,7 +120,7 @@ def laplacian_correction(ptr, idx, xij, zij, rij2, fij, vol, eta2, mask, include
     qx = np.zeros(n)
     qz = np.zeros(n)
     for i in prange(n):
-        if not mask[i]:
+        if not (mask[i] and ok[i]):
             continue
         bx = 0.0
         bz = 0.0
@@ -131,7 +136,7 @@ def laplacian_correction(ptr, idx, xij, zij, rij2, fij, vol, eta2, mask, include
     return qx, qz
 
 
-def consistent_laplacian(ptr, idx, xij, zij, rij2, fij, vol, p, pd, eta2, mask, include, L, q):
+def consistent_laplacian(ptr, idx, xij, zij, rij2, fij, vol, p, pd, eta2, mask, include, q):
     """lap_i p = sum_j (c_ij - V_j F_ij q_i . r_ij)(pd_j - p_i) over included j (Pa/m^2):
     what a PPE row of the consistent scheme applies (for tests; the PPE assembles it)."""
     return _consistent_laplacian(

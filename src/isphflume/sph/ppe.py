@@ -127,6 +127,8 @@ def _fill(ptr, idx, xij, zij, rij2, fij, wij, vol, link, kind, unknown, dirichle
                 # the consistent Laplacian's first-order correction (sph.consistent)
                 c = -2.0 * vol[jj] * rij2[k] * fij[k] / (rij2[k] + eta2)
                 c -= vol[jj] * fij[k] * (qx[i] * xij[k] + qz[i] * zij[k])
+                if c < 0.0:
+                    c = 0.0  # keep the row an M-matrix row (see sph.consistent)
                 shift += c * offset[jj]  # a dummy's known excess over its wall's pressure
             j = link[jj]
             if j == i:

@@ -45,6 +45,7 @@ __all__ = [
     "EPSILON_MAX",
     "EPSILON_SERIES_RANGE",
     "EXACT_FROUDE",
+    "exact_values",
     "SolitaryWave",
     "stokes_decay",
 ]
@@ -80,6 +81,23 @@ EXACT_FROUDE = np.array(
         [0.7, 1.2788751923, 1.0388171485],
     ]
 )
+
+
+def exact_values(epsilon: float) -> tuple[float, float]:
+    """(F, beta h) of the exact solitary wave of height ``epsilon`` = H/h: a cubic spline
+    through theory.solitary.EXACT_FROUDE (exact at the tabulated eps = 0.1, ..., 0.7);
+    (NaN, NaN) outside that range."""
+    from scipy.interpolate import CubicSpline
+
+    eps = EXACT_FROUDE[:, 0]
+    if not eps[0] - 1e-12 <= epsilon <= eps[-1] + 1e-12:
+        return float("nan"), float("nan")
+    hit = np.flatnonzero(np.abs(eps - epsilon) < 1e-9)
+    if hit.size:
+        return float(EXACT_FROUDE[hit[0], 1]), float(EXACT_FROUDE[hit[0], 2])
+    f = CubicSpline(eps, EXACT_FROUDE[:, 1])(epsilon)
+    b = CubicSpline(eps, EXACT_FROUDE[:, 2])(epsilon)
+    return float(f), float(b)
 
 
 def stokes_decay(froude: float) -> float:
