@@ -39,17 +39,15 @@ def dry(tmp_path_factory):
     return run(case, tmp_path_factory.mktemp("dry"))
 
 
-# downstream depth 0.17 H, 8 rows of particles at dx = 0.02 (the bore needs them: at
-# dx = 0.04, 4 rows, the front read off 2 dx bins moves in 0.4 m/s steps and measured
-# 1.36 Stoker with the consistent scheme, 0.92 with eq15; at dx = 0.02 both read 1.2)
+# downstream depth: 4 rows of particles (0.17 H). Measured: beds of 2 and 3 rows (0.08 and
+# 0.12 m) blow up at this dx (dt collapses at t = 0.30 and 0.35 s): too thin to resolve.
 H0 = 0.16
-WET_DX = 0.02
 
 
 @pytest.fixture(scope="module")
 def wet(tmp_path_factory):
-    over = [*BASE, f"resolution.dx={WET_DX}", "time.end=0.4", f"dambreak.downstream_depth={H0}"]
-    return run(load_case("dambreak", over), tmp_path_factory.mktemp("wet"))
+    case = load_case("dambreak", [*BASE, "time.end=0.4", f"dambreak.downstream_depth={H0}"])
+    return run(case, tmp_path_factory.mktemp("wet"))
 
 
 # ----------------------------------------------------------------------------- dry bed
@@ -111,7 +109,13 @@ def test_dry_column_height_falls(dry):
 
 def test_dry_front_survives_the_far_wall(tmp_path):
     case = load_case("dambreak", [*BASE, "time.end=0.7"])
-    assert run(case, tmp_path)["status"] == "completed"
+    summary = run(case, tmp_path)
+    assert summary["status"] == "completed"
+    # the wall guard fires where the jet strikes and runs up the far wall: measured no
+    # put-back and 213 box clamps (particle-steps) in 295 steps; with the consistent
+    # scheme 892, which is why the built-in dam break keeps sph.scheme = "eq15"
+    corr = summary["corrections"]
+    assert corr["wall_putback"] + corr["box_clamp"] < 2 * 213
 
 
 # ----------------------------------------------------------------------------- wet bed
@@ -121,12 +125,13 @@ def test_wet_bore_is_slower_than_ritter_and_near_stoker(wet):
     assert wet["status"] == "completed"
     assert wet["theory"] == "Stoker (1957)"
     front = np.array(wet["front"])
-    # the front is read off 2 dx bins: it may step back one bin, never more
-    assert np.diff(front[:, 1]).min() >= -2 * WET_DX - 1e-9
+    # the front is read off 2 dx bins: it may step back one bin, never more (measured: one
+    # step back of 0.08 m at the last sample, non-decreasing before)
+    assert np.diff(front[:, 1]).min() >= -2 * DX - 1e-9
     _, _, stoker_speed = stoker_state(H, H0, G)  # 2.94 m/s
     speed = wet["front_speed"]
-    # measured 3.56 m/s = 0.58 Ritter = 1.21 Stoker over t = 0.2-0.4 s (the bore is read
-    # off 2 dx bins, so the fit is quantised to 0.04 m steps)
+    # measured 2.79 m/s = 0.45 Ritter = 0.95 Stoker over t = 0.2-0.4 s (the bore is read off
+    # 2 dx bins, so the fit is quantised to 0.08 m steps)
     assert speed < 0.75 * RITTER_SPEED
     assert 0.85 * stoker_speed < speed < 1.3 * stoker_speed
     # and the bore is behind the dry-bed Ritter front at every sample

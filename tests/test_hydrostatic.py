@@ -182,3 +182,23 @@ def test_still_water_level_holds(history):
     rows, _ = history
     # incompressible fluid in a closed tank: the level may wobble by a fraction of dx
     assert np.abs(rows[:, 1] - DEPTH).max() < 0.25 * DX
+
+
+# ---------------------------------------------------- the consistent step's equilibrium
+
+
+@pytest.mark.parametrize(
+    ("scheme", "expect_still"), [("consistent", True), ("eq15", False), ("paper", False)]
+)
+def test_a_lattice_tank_is_a_discrete_equilibrium_of_the_consistent_step(
+    tmp_path, scheme, expect_still
+):
+    # the consistent operator pair (sph.consistent) makes rho g (h - z) the discrete PPE's
+    # solution and balances gravity exactly on every support, the surface rows and the
+    # wall corners included. Measured over 0.5 s, largest speed: consistent 4.3e-5 m/s
+    # (the shifting's response to round-off), eq15 0.0092 m/s, paper 0.46 m/s (their
+    # supports under the surface and at the corners are not exact): the bound of 1 mm/s
+    # separates them by ten times either way
+    summary = run(load_case("hydrostatic", [*OVERRIDES, f"sph.scheme={scheme}"]), tmp_path)
+    fastest = np.array(summary["max_speed_history"])[:, 1].max()
+    assert (fastest < 1e-3) == expect_still, f"{scheme}: {fastest:.3g} m/s"

@@ -233,7 +233,6 @@ class Flume:
         norm[norm == 0] = 1.0
         self.normal_x, self.normal_z = nx / norm, nz / norm
         self._pairs = NeighbourBuffers()
-        self._wall = pa.kind == WALL
         self.consistent = self.physics.gradient == "consistent"
         self._rest_sum = lattice_sum(self.physics.h / self.physics.dx) if self.consistent else 1.0
 
@@ -522,8 +521,7 @@ class Flume:
         Beyond a kernel support of the free surface, the whole shift; within it none, or
         (sph.surface_shift) its part along the surface, the normal smoothed over the
         support's surface particles and grad C taken over the support the pressure sees
-        (a dry wall above the water would push a corner's particles off the wall); none
-        for a particle with a wall particle in its support."""
+        (a dry wall above the water would push a corner's particles off the wall)."""
         pa, ph = self.particles, self.physics
         coeff, cap = ph.shifting * ph.h**2, SHIFT_CAP * ph.dx
         band = reg.surface | (pa.div_r < SHIFT_BAND_DIV_R) | reg.near
@@ -539,9 +537,7 @@ class Flume:
         mx = mx + reg.n_x  # a surface particle's own normal counts as well
         mz = mz + reg.n_z
         norm = np.hypot(mx, mz)
-        # not where the surface meets a wall: there the surface's tangent points into the
-        # wall, and the shift pushed the contact line's particle into the paddle
-        ok = band & (norm > 0) & (op.fluid_neighbour_count(nb.ptr, nb.idx, self._wall) == 0)
+        ok = band & (norm > 0)
         norm = np.where(ok, norm, 1.0)
         mx, mz = mx / norm, mz / norm
         bcx, bcz = op.concentration_gradient_over(

@@ -20,7 +20,8 @@ Over one neighbour set S_i (fluid, wet walls and their dummies):
   c_ij = -2 V_j r_ij . grad_i W_ij / (r_ij^2 + eta^2) (eq. 19's coefficient, >= 0);
   zero for a linear p on any support.  Since G_i p reads only i's own neighbours, the
   row keeps eq. 19's stencil: its coefficients are c_ij - V_j F_ij (q_i . r_ij),
-  q_i = L_i^T b_i (see :func:`laplacian_correction` and :mod:`.ppe`).
+  q_i = L_i^T b_i (see :func:`laplacian_correction` and :mod:`.ppe`, which keeps them
+  >= 0: an M-matrix row).
 
 With both (and a surface condition and wall rows exact for a linear field, as the
 extrapolated surface rows and the walls' Neumann rows are), the hydrostatic pressure is
@@ -83,7 +84,9 @@ def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, 
     """G_i a = L_i sum_{j: include[j]} V_j (ad_j - a_i) grad_i W_ij on ``mask``.
 
     ``ad[j]`` is the value neighbour j carries (a dummy's pressure is its wall's plus
-    its hydrostatic offset); ``a[i]`` the particle's own.  Units of a per metre.
+    its hydrostatic offset); ``a[i]`` the particle's own; (lxx, lxz, lzz, ok) from
+    :func:`correction_matrix` (where ok is False, L is the identity already).  Units of
+    a per metre.
     """
     n = ptr.size - 1
     gx = np.zeros(n)

@@ -9,7 +9,10 @@ Row i of an interior particle is minus the Laplacian of eq. 19,
     sum_j c_ij (p_i - p_j) = -(rho/dt) div u*_i   (+ density-invariant term),
     c_ij = -2 V_j r_ij . grad_i W_ij / (r_ij^2 + eta^2)  >= 0,
 
-so the matrix is an M-matrix with a positive diagonal.  A dummy neighbour j stands for
+so the matrix is an M-matrix with a positive diagonal.  With the consistent scheme
+(:mod:`.consistent`) c_ij loses its first-order error, c_ij - V_j F_ij (q_i . r_ij), over
+the fluid and wet-wall neighbours only (a dry wall is no part of a fluid row), and is
+kept >= 0 so that the rows stay M-matrix rows.  A dummy neighbour j stands for
 its wall particle link[j], so its coefficient goes to that column (section 4); a dummy
 linked to i itself cancels.  A free-surface particle gets either
 
