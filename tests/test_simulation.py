@@ -200,3 +200,14 @@ def test_a_particle_out_of_the_tank_is_named_with_its_position():
         message
         == f"1 fluid particles left the tank (first: #{i} at x = {flume.particles.x[i]:.4g} m, z = 12 m)"
     )
+
+
+def test_a_sliver_before_an_output_time_counts_as_reached():
+    # 100 000 steps of 1 ms summed to 3.5e-12 s short of t = 100 s, and a step of that
+    # sliver failed the run as a blow-up (dt < time.dt_min); within the loop's tolerance,
+    # which grows with the end time, the time is reached and the step is a full one
+    from isphflume.simulation import _land
+
+    assert _land(1e-3, 3.5e-12, eps=1e-12 * 100.0) == 1e-3
+    assert _land(1e-3, 5e-4) == 5e-4  # within one step: land on it
+    assert _land(1e-3, 1.5e-3) == 7.5e-4  # within two: halve it, no sliver after

@@ -426,7 +426,9 @@ class _Run:
         else:
             log.info("resumed from the checkpoint at t = %.6g s, step %d", fl.time, fl.steps)
         status, reason = "completed", None
-        eps = 1e-12
+        # times within eps count as reached: round-off in a sum of many steps grows with
+        # the time (100 000 steps of 1 ms left a 3.5e-12 s sliver before t = 100 s)
+        eps = 1e-12 * max(1.0, tm.end)
         with _StopSignals() as stop:
             try:
                 while True:
@@ -461,7 +463,7 @@ class _Run:
                         targets.extend(self.probe.pending_times())
                     if self.series is not None:
                         targets.append(self.next_snapshot)
-                    dt = _land(dt, min(targets) - fl.time)
+                    dt = _land(dt, min(targets) - fl.time, eps)
                     info = fl.step(dt)
                     self.ppe_iterations.append(info.ppe_iterations)
                     self.dts.append(dt)
@@ -845,10 +847,11 @@ def _fault(err: OSError, fl: Flume, folder: Path) -> str:
     )
 
 
-def _land(dt: float, gap: float) -> float:
+def _land(dt: float, gap: float, eps: float = 1e-12) -> float:
     """A step that lands on an output time ``gap`` seconds ahead without a sliver:
-    the gap itself when it is within one step, half of it when within two."""
-    if gap <= 1e-12:
+    the gap itself when it is within one step, half of it when within two; a gap of at
+    most ``eps`` (s) is a time already reached."""
+    if gap <= eps:
         return dt
     if gap <= dt:
         return gap
