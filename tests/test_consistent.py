@@ -36,6 +36,17 @@ def linear(x, z):
     return A_X * x + A_Z * z + A_0
 
 
+def operators(nb, vol, include):
+    """The pair's per-particle data over ``include``: L (with its ok flags) and q."""
+    lmat = cs.correction_matrix(
+        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, include, include, cs.DET_MIN
+    )
+    q = cs.laplacian_correction(
+        nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, vol, ETA2, include, include, *lmat
+    )
+    return lmat, q
+
+
 @pytest.fixture(params=[0.0, 0.05], ids=["lattice", "jittered"])
 def patch(request):
     return block(request.param)
@@ -68,12 +79,7 @@ def test_eq15_is_not_exact_on_the_truncated_supports(patch):
 def test_consistent_laplacian_of_a_linear_field_vanishes_everywhere(patch):
     x, z, active, vol, nb = patch
     p = linear(x, z)
-    lmat = cs.correction_matrix(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, active, active, cs.DET_MIN
-    )
-    q = cs.laplacian_correction(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, vol, ETA2, active, active, *lmat
-    )
+    _, q = operators(nb, vol, active)
     lap = cs.consistent_laplacian(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, vol, p, p, ETA2, active, active, q
     )
@@ -91,12 +97,7 @@ def test_consistent_laplacian_keeps_the_curvature_of_a_quadratic_inside():
     within the kernel's lattice error (under 2 %)."""
     x, z, active, vol, nb = block(0.0, n=20, rows=20)
     p = x**2 + z**2
-    lmat = cs.correction_matrix(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, active, active, cs.DET_MIN
-    )
-    q = cs.laplacian_correction(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, vol, ETA2, active, active, *lmat
-    )
+    _, q = operators(nb, vol, active)
     lap = cs.consistent_laplacian(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.rij2, nb.fij, vol, p, p, ETA2, active, active, q
     )

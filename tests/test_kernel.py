@@ -101,8 +101,8 @@ def test_lattice_gradient_sum_vanishes(ratio):
 
 # measured sum_j V_j r_ij (x) grad_i W_ij: h = 1.3 dx: -1.01054 I; h = 2 dx: -0.99910 I
 # (off-diagonal 3e-17).  So on a lattice at h = 1.3 dx the plain SPH gradient of a
-# linear field is ~1 % high; the renormalisation of operators.gradient_correction
-# removes this (tests/test_operators.py).
+# linear field is ~1 % high; the kernel-gradient correction of sph.consistent
+# removes this (tests/test_consistent.py).
 @pytest.mark.parametrize("ratio, tol", [(1.3, 1.5e-2), (2.0, 2e-3)])
 def test_lattice_first_moment_is_minus_identity(ratio, tol):
     dx = 0.01

@@ -227,26 +227,6 @@ def test_viscous_term_converges_to_nu_lap_u_and_carries_grad_div():
     assert errs[0] > errs[1] > errs[2] and errs[2] < 0.01
 
 
-def test_gradient_correction_on_the_top_row(half):
-    a = A_X * half.x + A_Z * half.z + A_0
-    gx, gz = _grad(half, a)
-    t = half.top
-    # plain sum on the top row: measured -22.7 % in x and -49.5 % in z at 1.3 dx
-    assert np.all(np.abs(gz[t] / A_Z - 1.0) > 0.4)
-    assert np.all(np.abs(gx[t] / A_X - 1.0) > 0.15)
-    nb = half.nb
-    lxx, lxz, lzx, lzz = op.gradient_correction(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, half.vol, half.active
-    )
-    cx, cz = lxx * gx + lxz * gz, lzx * gx + lzz * gz
-    np.testing.assert_allclose(cx[t], A_X, rtol=1e-10)
-    np.testing.assert_allclose(cz[t], A_Z, rtol=1e-10)
-    # and in the interior (where M = m I, the correction removes the lattice factor)
-    i = half.interior
-    np.testing.assert_allclose(cx[i], A_X, rtol=1e-10)
-    np.testing.assert_allclose(cz[i], A_Z, rtol=1e-10)
-
-
 def test_shepard_average_of_the_rows_below_the_surface(half):
     # the top row averages a field over its neighbours below it: a constant exactly, a
     # field linear in x exactly at the row's own x (the weights are symmetric in x), and

@@ -253,52 +253,6 @@ def wet_walls(ptr, idx, zij, kind, wall_kind, fluid_kind, below):
 
 
 @njit(cache=True, parallel=True)
-def moment_matrix(ptr, idx, xij, zij, fij, vol, mask):
-    """M_i = sum_j V_j r_ji (x) grad_i W_ij on ``mask`` (identity elsewhere): what the
-    difference-form gradient multiplies a linear field's gradient by.  ~I with a full
-    support (1.0105 I on the lattice at h = 1.3 dx), ~I/2 in the normal direction at a
-    free surface.  Returned as its entries (mxx, mxz, mzz); M is symmetric."""
-    n = ptr.size - 1
-    mxx = np.ones(n)
-    mxz = np.zeros(n)
-    mzz = np.ones(n)
-    for i in prange(n):
-        if not mask[i]:
-            continue
-        # r_ji = -r_ij, grad_i W_ij = r_ij F_ij
-        sxx = 0.0
-        sxz = 0.0
-        szz = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            c = -vol[idx[k]] * fij[k]
-            sxx += c * xij[k] * xij[k]
-            sxz += c * xij[k] * zij[k]
-            szz += c * zij[k] * zij[k]
-        mxx[i] = sxx
-        mxz[i] = sxz
-        mzz[i] = szz
-    return mxx, mxz, mzz
-
-
-def gradient_correction(ptr, idx, xij, zij, fij, vol, fluid):
-    """Renormalisation matrices L_i = M_i^-1 (:func:`moment_matrix`; Bonet & Lok 1999).
-
-    With them sum_j V_j (a_j - a_i) L_i grad_i W_ij is exact for a linear field a even
-    where the support is truncated (the free surface).  Returned as the four entries
-    (lxx, lxz, lzx, lzz); a particle whose moment matrix is near singular (a splash with
-    few neighbours) keeps the identity.
-    """
-    mxx, mxz, mzz = moment_matrix(ptr, idx, xij, zij, fij, vol, fluid)
-    det = mxx * mzz - mxz * mxz
-    ok = fluid & (det > 0.1) & (mxx > 0.0)  # a full support gives M = I, det = 1
-    safe = np.where(ok, det, 1.0)
-    lxx = np.where(ok, mzz / safe, 1.0)
-    lzz = np.where(ok, mxx / safe, 1.0)
-    lxz = np.where(ok, -mxz / safe, 0.0)
-    return lxx, lxz, lxz.copy(), lzz
-
-
-@njit(cache=True, parallel=True)
 def concentration_gradient_over(ptr, idx, xij, zij, fij, vol, mask, include):
     """grad C_i = sum_j V_j grad_i W_ij over the neighbours j with ``include[j]``, on
     ``mask`` (1/m)."""
