@@ -16,7 +16,7 @@ one method a stage:
                 Laplacian (sph.consistent) or eq. 19
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eq. 9): the consistent gradient over
                 the same neighbours as the Laplacian, or eq. 15 with its treatments
-                (:func:`eq15_gradient`); a splash feels no pressure
+                (:func:`isphflume.sph.eq15.eq15_gradient`); a splash feels no pressure
 7. move         r^{n+1} = r^n + dt (u^n + u^{n+1})/2 (or eq. 10), plus the Fickian shift
                 (Lind et al. 2012), along the surface within a support of it; the paddle
                 moves to its prescribed position at t^{n+1}; the wall guard when on
@@ -43,6 +43,7 @@ import numpy as np
 from .particles import DUMMY, FLUID, WALL, Particles
 from .sph import consistent as cs
 from .sph import operators as op
+from .sph.eq15 import eq15_gradient
 from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
@@ -450,16 +451,18 @@ class Flume:
     def pressure_gradient(self, nb, reg: Regions, p, pd):
         """grad p on fluid (Pa/m): the consistent gradient over the PPE's neighbour set
         (:mod:`.sph.consistent`), or eq. 15 with its surface and depth treatments
-        (:func:`eq15_gradient`).  A splash (a drop of fewer than SPLASH_NEIGHBOURS fluid
-        neighbours) feels no pressure: its neighbours' pressures, read across a support it
-        mostly lacks, shot such drops out of the dam-break tank."""
+        (:func:`isphflume.sph.eq15.eq15_gradient`).  A splash (a drop of fewer than
+        SPLASH_NEIGHBOURS fluid neighbours) feels no pressure: its neighbours' pressures,
+        read across a support it mostly lacks, shot such drops out of the dam-break tank."""
         if self.consistent:
             gx, gz = cs.corrected_gradient(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, self.fluid, ~reg.dry,
                 *reg.lmat,
             )  # fmt: skip
         else:
-            gx, gz = eq15_gradient(self, nb, reg, p, pd)
+            gx, gz = eq15_gradient(
+                self.physics, nb, self.vol, self.fluid, self.particles.z, reg, p, pd
+            )
         gx[reg.splash] = 0.0
         gz[reg.splash] = 0.0
         return gx, gz
@@ -551,61 +554,6 @@ class Flume:
         return np.where(ok, tx * scale, sx), np.where(ok, tz * scale, sz)
 
 
-def eq15_gradient(flume: Flume, nb, reg: Regions, p, pd):
-    """grad p by eq. 15 (or its difference form) with the treatments the paper's form
-    needs (sph.gradient = symmetric | difference), Pa/m:
-
-    - each particle's sum measured from its surface's pressure (the Shepard average over
-      its surface neighbours), so that moving p = 0 from the surface particles to the
-      surface moves where p is zero, not the force;
-    - the own-pressure term (eq. 15's repulsion, 2 p_i grad C_i) capped at
-      sph.repulsion_cap rho g dx: uncapped, a deep particle's hydrostatic pressure made the
-      square lattice shear along its diagonals out of a still tank's bottom corners;
-    - a wall never pulls: it counts as at least its surface's pressure;
-    - sph.surface_pressure_gradient = mirrored: on free-surface particles the normal part
-      doubled (the missing half support mirrored with p antisymmetric about the surface);
-    - sph.hydrostatic_correction: on fluid with a full support, the lattice error on the
-      hydrostatic part of p replaced by its exact gradient.
-    """
-    pa, ph = flume.particles, flume.physics
-    rho = ph.density
-    fluid = flume.fluid
-    p_ref = np.zeros(pa.n)
-    if ph.free_surface_pressure == "extrapolated":
-        p_ref, _, has = op.shepard_average(nb.ptr, nb.idx, nb.wij, p, p, reg.top, fluid)
-        p_ref[~has] = 0.0
-    floor_ref = p_ref.copy()
-    if ph.repulsion_cap > 0:
-        cap = ph.repulsion_cap * rho * ph.gravity * ph.dx
-        p_ref = np.where(fluid, np.maximum(p_ref, p - cap), p_ref)
-
-    def gradient(symmetric: bool, mask):
-        return op.pressure_gradient_gauged(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, p, pd, symmetric, mask,
-            p_ref, ~fluid, floor_ref,
-        )  # fmt: skip
-
-    gx, gz = gradient(ph.gradient == "symmetric", fluid)
-    if ph.surface_pressure_gradient == "mirrored":
-        top = reg.top
-        if ph.free_surface_pressure != "particle":
-            # p_i is not 0 there: the difference form, which no constant shifts
-            hx, hz = gradient(False, top)
-            gx, gz = np.where(top, hx, gx), np.where(top, hz, gz)
-        g_n = gx * reg.n_x + gz * reg.n_z
-        gx = gx + g_n * reg.n_x
-        gz = gz + g_n * reg.n_z
-    if ph.hydrostatic_correction:
-        # eq. 15's difference form of z is -M e_z, so that of rho g (z0 - z) is rho g M
-        deep = fluid & ~reg.surface & ~reg.near
-        zx, zz = op.gradient_difference(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, pa.z, deep
-        )
-        gx = np.where(deep, gx + rho * ph.gravity * zx, gx)
-        gz = np.where(deep, gz - rho * ph.gravity * (1.0 - zz), gz)
-    return gx, gz
-
-
 class _Clock:
     """Wall seconds per stage of a step (StepInfo.timings)."""
 
@@ -624,7 +572,6 @@ __all__ = [
     "Physics",
     "Regions",
     "StepInfo",
-    "eq15_gradient",
     "Paddle",
     "FLUID",
     "WALL",
