@@ -151,6 +151,12 @@ EXTRAPOLATION_MIN = 0.25
 SHIFT_BAND_DIV_R = 1.7
 #: the Fickian shift is capped at this many dx a step
 SHIFT_CAP = 0.1
+#: no shift carries a fluid particle nearer than this many dx to a wall particle (along
+#: the wall's normal): the lattice's own spacing, dx/2 beyond the wall line.  Without
+#: it the surface shift pushed the particle where the surface meets the paddle into
+#: the paddle every step (the box clamp put it back: 363 clamps in 5 s at dx = 0.02),
+#: and the still water the wave leaves behind the paddle broke up (0.25 m/s by 3.5 s)
+SHIFT_WALL_GAP = 1.0
 #: a shift or a wall put-back counts as a correction (summary.json) when it moves a
 #: particle more than this many dx (round-off shifts a lattice by ~1e-14 dx; a particle
 #: the lattice left on a beach's bed line was put back by 1e-8 to 1e-6 dx a step)
@@ -634,13 +640,6 @@ class Flume:
             pa.z[f] += dt * pa.w[f]
         if ph.shifting > 0:
             sx, sz = self.shift(nb, reg)
-            if ph.shoreline and ph.wall_guard:
-                # no shift into a wall past the wall guard's line: a particle that the lattice
-                # left on a beach's bed line was shifted into it and put back every step
-                sx, sz, _ = op.shift_off_walls(
-                    nb.ptr, nb.idx, pa.x, pa.z, sx, sz, self.normal_x, self.normal_z,
-                    pa.kind, WALL, f, 0.5 * ph.dx,
-                )  # fmt: skip
             # carry the velocity with the shift: u(r + dr) = u + dr . grad u
             gux, guz, gwx, gwz = op.velocity_gradient(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, f
@@ -681,15 +680,19 @@ class Flume:
         Beyond a kernel support of the free surface, the whole shift; within it none, or
         (sph.surface_shift) its part along the surface, the normal smoothed over the
         support's surface particles and grad C taken over the support the pressure sees
-        (a dry wall above the water would push a corner's particles off the wall)."""
+        (a dry wall above the water would push a corner's particles off the wall); and
+        (the consistent scheme) nowhere towards a wall particle nearer than
+        SHIFT_WALL_GAP dx (:meth:`_off_walls`)."""
         pa, ph = self.particles, self.physics
         coeff, cap = ph.shifting * ph.h**2, SHIFT_CAP * ph.dx
         band = reg.surface | (pa.div_r < SHIFT_BAND_DIV_R) | reg.near
         sx, sz = op.shifting_displacement(
             reg.grad_c[0], reg.grad_c[1], self.fluid, band, coeff, cap
         )
-        if not (self.consistent and ph.surface_shift):
-            return sx, sz
+        if not self.consistent:
+            return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
+        if not ph.surface_shift:
+            return self._off_walls(nb, sx, sz)
         band &= self.fluid
         mx, mz, _ = op.shepard_average(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
@@ -716,6 +719,18 @@ class Flume:
             edge = band & reg.shore
             sx = np.where(edge, 0.0, sx)
             sz = np.where(edge, 0.0, sz)
+        return self._off_walls(nb, sx, sz)
+
+    def _off_walls(self, nb, sx, sz):
+        """The shift less its part towards the nearest wall particle for a particle it
+        would carry nearer than SHIFT_WALL_GAP dx to it: the fluid missing beyond a wall
+        line is no disorder (a dry wall above the water is left out of grad C, and the
+        surface's tangent at a wall's contact line points into the wall)."""
+        pa = self.particles
+        sx, sz, _ = op.shift_off_walls(
+            nb.ptr, nb.idx, pa.x, pa.z, sx, sz, self.normal_x, self.normal_z, pa.kind,
+            WALL, self.fluid, SHIFT_WALL_GAP * self.physics.dx,
+        )  # fmt: skip
         return sx, sz
 
 
