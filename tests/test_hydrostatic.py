@@ -219,8 +219,11 @@ def test_a_disturbed_still_surface_does_not_gain_energy(position_update, expect_
     # rate w^2 dt / 4; the leapfrog (forces at the midpoint) and eq. 10 are symplectic,
     # |lambda| = 1. Measured, largest speed over 2.5-3 s against 0.5-1 s (after the
     # response to the displacement): leapfrog 1.026, euler 1.026, trapezoid 1.88; the
-    # bound of 1.4 separates them by a third either way
-    case = load_case("hydrostatic", [*OVERRIDES, f"sph.position_update={position_update}"])
+    # bound of 1.4 separates them by a third either way. Without the particle-scale
+    # viscosity, which damps these waves too (the trapezoid's 1.88 became 1.25 with it):
+    # this is the integrator's property
+    sets = [f"sph.position_update={position_update}", "sph.particle_viscosity=0"]
+    case = load_case("hydrostatic", [*OVERRIDES, *sets])
     flume = build(case)
     pa, f = flume.particles, flume.fluid
     rng = np.random.default_rng(12)

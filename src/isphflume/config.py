@@ -108,10 +108,17 @@ class Solver(Section):
     )
 
 
-#: the consistent scheme's density-invariant term and particle-scale viscosity: off (see
-#: the README, "The consistent step", for the measurements that decided it)
+#: the consistent scheme's density-invariant term: off (see the README, "The consistent
+#: step", for the measurements that decided it)
 DENSITY_CORRECTION = 0.0
-PARTICLE_VISCOSITY = 0.0
+#: the consistent scheme's particle-scale viscosity C (nu_p = C h sqrt(g h), between fluid
+#: particles, through the consistent Laplacian).  Fixed by a criterion set before the wave
+#: was measured: the smallest of 0.005, 0.01, 0.02 for which a still tank whose surface
+#: rows start displaced at random by up to 0.1 dx comes back towards rest (its largest
+#: speed falling from one second to the next) at dx = 0.02 and 0.008 m.  0.01 blew up at
+#: 4.5 s at dx = 0.008 (0 at 2.9 s); 0.02 fell from 0.028 to 0.012 m/s in 5 s.  See
+#: tests/test_disordered_surface.py and the README
+PARTICLE_VISCOSITY = 0.02
 
 #: what sph.scheme fills in for the keys a case leaves out (the consistent scheme's
 #: values are the fields' defaults)
@@ -143,6 +150,7 @@ SCHEMES: dict[str, dict[str, Any]] = {
         "hydrostatic_correction": True,
         "repulsion_cap": 2.0,
         "particle_viscosity": 0.003,
+        "particle_viscosity_walls": True,
         "density_correction": 0.5,
         "surface_shift": False,
         "position_update": "trapezoid",
@@ -246,7 +254,17 @@ class SPH(Section):
         ge=0,
         le=1,
         description="C of a particle-scale viscosity C h sqrt(g h) (m^2/s, h the smoothing"
-        " length) added to the fluid's in eq. 18 (0: the fluid's alone, the paper)",
+        " length): between fluid particles, through the consistent Laplacian (zero for a"
+        " linear flow), so that the particle-scale disorder a wave, a paddle or a splash"
+        " leaves near the surface dies out (without it, a disordered surface's shortest"
+        " waves grow until the run fails); 0: the fluid's viscosity alone, the paper",
+    )
+    particle_viscosity_walls: bool = Field(
+        False,
+        description="the particle-scale viscosity acts between fluid and wall particles"
+        " too (the eq15 preset's), not between fluid particles only: at a no-slip wall it"
+        " is a bed friction the lattice cannot resolve (a Stokes layer sqrt(nu T) is ~1 mm,"
+        " under dx), which damps a wave along the flume",
     )
     wall_guard: bool = Field(
         True,

@@ -75,6 +75,7 @@ class Physics:
     density: float = 1000.0
     viscosity: float = 1.0e-6  # the fluid's, m^2/s
     particle_viscosity: float = 0.0  # C of nu_p = C h sqrt(g h), see nu
+    particle_viscosity_walls: bool = True  # nu_p between fluid and walls too
     gravity: float = 9.81
     free_surface_threshold: float = 1.75
     free_surface_scan: bool = True
@@ -101,7 +102,12 @@ class Physics:
     def nu(self) -> float:
         """The viscosity of eq. 18, m^2/s: the fluid's plus a particle-scale one,
         C h sqrt(g h), which vanishes as h^1.5 with refinement (sph.particle_viscosity)."""
-        return self.viscosity + self.particle_viscosity * self.h * np.sqrt(self.gravity * self.h)
+        return self.viscosity + self.nu_particle
+
+    @property
+    def nu_particle(self) -> float:
+        """The particle-scale viscosity C h sqrt(g h), m^2/s (sph.particle_viscosity)."""
+        return self.particle_viscosity * self.h * np.sqrt(self.gravity * self.h)
 
     @property
     def eta2(self) -> float:
@@ -117,6 +123,7 @@ class Physics:
             density=case.fluid.density,
             viscosity=case.fluid.viscosity,
             particle_viscosity=s.particle_viscosity,
+            particle_viscosity_walls=s.particle_viscosity_walls,
             gravity=case.fluid.gravity,
             free_surface_threshold=s.free_surface_threshold,
             free_surface_scan=s.free_surface_scan,
@@ -146,6 +153,13 @@ SPLASH_NEIGHBOURS = 6
 WET_BELOW = 0.5
 #: a surface particle whose interior fluid lies less than this many dx below it keeps p = 0
 EXTRAPOLATION_MIN = 0.25
+#: the fluid-only correction matrix (of the corrected divergence and the walls' velocity
+#: gradient) is used where det M over the fluid is at least this; below, L = I (the
+#: difference form).  A lattice's fluid support has det M 1 inside, 0.34 where a wall or
+#: the surface cuts it, 0.14 in a corner of both; a film one or two particles thick on a
+#: beach 0 to 0.11, where L's normal part is a noise amplifier: at the shoreline of the
+#: runup case it made div u* 10^4 times its size and the run stopped at 6.68 s
+FLUID_DET_MIN = 0.2
 #: fluid with div r below this is in the shifting's surface band (besides the surface
 #: particles and the fluid within a support of them)
 SHIFT_BAND_DIV_R = 1.7
@@ -311,7 +325,7 @@ class Flume:
         nb = find_neighbours(self.particles.x, self.particles.z, self.active, self.physics.h, self._pairs)  # fmt: skip
         clock.lap("neighbours")
         reg = self.classify(nb)
-        us, ws, visc = self.predict(nb, dt)
+        us, ws, visc = self.predict(nb, reg, dt)
         clock.lap("operators")
         source, accel, offset = self.source(nb, reg, us, ws, dt)
         clock.lap("operators")
@@ -427,15 +441,40 @@ class Flume:
         )  # fmt: skip
 
     # 3. predict ---------------------------------------------------------------------
-    def predict(self, nb, dt: float):
+    def predict(self, nb, reg: Regions, dt: float):
         """u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
-        prescribed velocity at t^{n+1}.  Returns u*, w* and the viscous acceleration."""
+        prescribed velocity at t^{n+1}.  Returns u*, w* and the viscous acceleration.
+
+        The fluid's viscosity acts through eq. 18 over every pair.  The particle-scale
+        viscosity nu_p (sph.particle_viscosity) acts between fluid particles only,
+        through the consistent Laplacian (:func:`~.sph.consistent.viscous_laplacian`):
+        it damps particle-scale disturbances as eq. 18 does and leaves a linear flow
+        alone, so it is no bed friction and no drag on a smooth wave; with
+        sph.particle_viscosity_walls (the eq15 preset) it is part of eq. 18's nu."""
         pa, ph = self.particles, self.physics
+        f = self.fluid
         self._u_n, self._w_n = pa.u.copy(), pa.w.copy()
+        if (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
+                or ph.nu_particle > 0):  # fmt: skip
+            # the fluid's own correction matrix: for nu_p here, the corrected divergence
+            # and the walls' velocity gradient below
+            reg.lfluid = cs.correction_matrix(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, f, f, FLUID_DET_MIN
+            )
+        nu = ph.nu if ph.particle_viscosity_walls else ph.viscosity
         ax, az = op.viscous_acceleration(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, pa.link,
-            ph.nu, ph.eta2, self.fluid, self.skip_viscous,
+            nu, ph.eta2, f, self.skip_viscous,
         )  # fmt: skip
+        if ph.nu_particle > 0 and not ph.particle_viscosity_walls:
+            q = cs.laplacian_correction(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, ph.eta2, f, f, *reg.lfluid
+            )
+            lu, lw = cs.viscous_laplacian(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, ph.eta2, f, *q
+            )
+            ax += ph.nu_particle * lu
+            az += ph.nu_particle * lw
         us = pa.u + dt * ax
         ws = pa.w + dt * (az - ph.gravity)
         wall = ~self.fluid
@@ -460,10 +499,6 @@ class Flume:
                 cs.DET_MIN,
             )  # fmt: skip
         f = self.fluid
-        if ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected"):
-            reg.lfluid = cs.correction_matrix(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, f, f, cs.DET_MIN
-            )
         if self.consistent and ph.divergence == "corrected":
             # div u* = tr(L grad u*), the kernel-gradient-corrected difference form over
             # the fluid neighbours (L from the fluid alone: the walls' flow enters

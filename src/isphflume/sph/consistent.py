@@ -166,8 +166,41 @@ def _consistent_laplacian(ptr, idx, xij, zij, fij, vol, p, pd, eta2, mask, inclu
     return out
 
 
+@njit(cache=True, parallel=True)
+def viscous_laplacian(ptr, idx, xij, zij, fij, vol, u, w, eta2, mask, qx, qz):
+    """(lap u_i, lap w_i) over the neighbours in ``mask`` (1/(m s)), for i in ``mask``:
+    the consistent Laplacian (zero for a linear velocity on any support) with its
+    coefficients kept >= 0, as in the PPE's rows, so that nu dt lap u damps (an M-matrix
+    row: no new extremum of u).  (qx, qz) from :func:`laplacian_correction` over the
+    same set.  A smooth flow's lap u is its true one, small; a particle-scale
+    disturbance's is eq. 19's."""
+    n = ptr.size - 1
+    lu = np.zeros(n)
+    lw = np.zeros(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        su = 0.0
+        sw = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if not mask[j]:
+                continue
+            r2 = xij[k] * xij[k] + zij[k] * zij[k]
+            c = -2.0 * vol[j] * r2 * fij[k] / (r2 + eta2)
+            c -= vol[j] * fij[k] * (qx[i] * xij[k] + qz[i] * zij[k])
+            if c < 0.0:
+                c = 0.0
+            su += c * (u[j] - u[i])
+            sw += c * (w[j] - w[i])
+        lu[i] = su
+        lw[i] = sw
+    return lu, lw
+
+
 __all__ = [
     "DET_MIN",
+    "viscous_laplacian",
     "consistent_laplacian",
     "correction_matrix",
     "corrected_gradient",
