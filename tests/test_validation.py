@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 from typer.testing import CliRunner
 
@@ -45,6 +47,13 @@ def test_validate_fails_the_build_when_a_row_fails(reference, code, tmp_path, mo
     if code:
         assert "error: 1 validation row(s) failed" in result.stderr
         assert "0 of 1 rows pass" in page
+    # the same rows as data, and as a page with the run's section
+    data = json.loads((tmp_path / "validation.json").read_text())
+    assert data["passed"] == (code == 0) and data["rows"][0]["tolerance"] == cells[5]
+    assert data["rows"][0]["citation"] == "still water: 0"
+    html = (tmp_path / "report.html").read_text()
+    assert ("0 of 1 rows pass" if code else "1 of 1 rows pass") in html
+    assert "<summary>tiny_tank</summary>" in html and "largest fluid speed" in html
 
 
 def test_a_run_that_fails_fails_its_rows(tmp_path, monkeypatch):

@@ -11,6 +11,10 @@ decay coefficients; for the tank cases their pressure error or surge-front speed
 kind's own section, :meth:`isphflume.kinds.base.Kind.report`), any other scalar in the summary, and every PNG under
 the folder.
 
+A validation folder (``isphflume validate --out DIR``: it has ``validation.json``) gives
+the rows against their cited references, the band of each and how it was set, and one
+collapsible section per study with that run's page.
+
 A sweep folder (it has ``sweep.csv``) gives: the sweep's definition (``sweep.json``), its
 table with the errors of the flume against theory and against the exact values, every PNG of
 its ``figures/``, and one collapsible section per run with that run's page.
@@ -33,6 +37,7 @@ from isphflume import __version__
 from isphflume.output import html as html_parts
 from isphflume.output.files import read_json, write_text_atomic
 from isphflume.output.html import e as _e
+from isphflume.output.html import num as _num
 from isphflume.output.html import table as _table
 
 if TYPE_CHECKING:
@@ -287,13 +292,57 @@ def render_sweep(folder: str | Path) -> str:
     return _page(f"isphflume sweep {name}", "\n".join(parts))
 
 
+def render_validation(folder: str | Path) -> str:
+    """The HTML page of a validation folder (``isphflume validate --out``): the rows
+    against their references (``validation.json``), then each study's run."""
+    folder = Path(folder)
+    meta = read_json(folder / "validation.json")
+    rows = meta.get("rows", [])
+    n_pass = sum(bool(r.get("passed")) for r in rows)
+    parts = [
+        f"<p>isphflume {_e(meta.get('isphflume'))}, commit {_e(meta.get('commit'))},"
+        f" {_e(meta.get('started'))}; {_e(meta.get('machine'))}, Python"
+        f" {_e(meta.get('python'))}; {_num(meta.get('wall_seconds'), 3)} s in all.</p>",
+        f'<p class="{"completed" if meta.get("passed") else "failed"}">'
+        f"{n_pass} of {len(rows)} rows pass.</p>",
+    ]
+    body = []
+    for r in rows:
+        verdict = "pass" if r.get("passed") else "FAIL"
+        if r.get("note"):
+            verdict += f" ({r['note']})"
+        unit = r.get("unit") if r.get("unit") not in ("-", None) else ""
+        body.append((
+            r.get("study"), r.get("quantity"), f"{_num(r.get('measured'))} {unit}".strip(),
+            f"{_num(r.get('reference'))} {unit}".strip(),
+            f"{_num(r.get('error'), 3)} {r.get('error_unit') or ''}".strip(),
+            r.get("tolerance"), verdict, _num(r.get("wall_seconds"), 3), r.get("citation"),
+        ))  # fmt: skip
+    header = ["run", "quantity", "measured", "reference", "error", "tolerance", "verdict",
+              "wall (s)", "reference from"]  # fmt: skip
+    parts.append(_table(header, body, text_cols=2))
+    parts.append("<h2>How each band was set</h2><ul>")
+    parts += [f"<li>{_e(r.get('study'))}, {_e(r.get('quantity'))}: {_e(r.get('basis'))}</li>"
+              for r in rows if r.get("basis")]  # fmt: skip
+    parts.append("</ul><h2>The runs</h2>")
+    for name in dict.fromkeys(r.get("folder") for r in rows):
+        run = folder / str(name)
+        if not (run / "summary.json").is_file():
+            parts.append(f"<p>{_e(name)}: no run folder.</p>")
+            continue
+        parts.append(f"<details><summary>{_e(name)}</summary>{_run_body(run, level=3)}</details>")
+    return _page(f"isphflume validation ({meta.get('level')})", "\n".join(parts))
+
+
 def write_report(folder: str | Path) -> Path:
     """Write ``folder/report.html`` for a run folder (``summary.json``) or a sweep folder
     (``sweep.csv``); return its path.  Raises :class:`ReportError` for any other folder."""
     folder = Path(folder)
     if not folder.is_dir():
         raise ReportError(f"'{folder}' is not a folder")
-    if (folder / "sweep.csv").is_file():
+    if (folder / "validation.json").is_file():
+        text = render_validation(folder)
+    elif (folder / "sweep.csv").is_file():
         text = render_sweep(folder)
     elif (folder / "summary.json").is_file():
         text = render_run(folder)

@@ -67,10 +67,13 @@ def register(app: typer.Typer, fail: Callable[..., typer.Exit]) -> None:
         ] = False,
         out: Annotated[
             Path | None,
-            typer.Option("--out", "-o", help="Folder for the runs and validation.md."),
+            typer.Option(
+                "--out", "-o", help="Folder for the runs, validation.md, .json and report.html."
+            ),
         ] = None,
     ) -> None:
-        """Run the validation matrix, print it as Markdown (also DIR/validation.md); exit 1
+        """Run the validation matrix, print it as Markdown (also DIR/validation.md, the rows
+        as data in DIR/validation.json and a page with each run in DIR/report.html); exit 1
         when a row fails."""
         from isphflume import validation
 
@@ -85,7 +88,7 @@ def register(app: typer.Typer, fail: Callable[..., typer.Exit]) -> None:
             validation.SUITES[level], out, level, echo=lambda s: typer.echo(s, err=True)
         )
         typer.echo(validation.markdown(result), nl=False)
-        typer.echo(f"written: {out / 'validation.md'}", err=True)
+        typer.echo(f"written: {out / 'validation.md'}, validation.json, report.html", err=True)
         if not result.passed:
             failed = sum(not r.passed for r in result.rows)
             typer.echo(f"error: {failed} validation row(s) failed", err=True)

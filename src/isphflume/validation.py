@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from .output.files import write_json_atomic
+
 __all__ = [
     "FULL",
     "QUICK",
@@ -550,6 +552,11 @@ def _evaluate(study: Study, summary: dict[str, Any], wall: float | None) -> list
     return rows
 
 
+def _folder_name(study: str) -> str:
+    """The run folder of a study, under the suite's folder."""
+    return study.replace(" ", "_").replace(",", "").replace("=", "")
+
+
 def run_suite(
     studies: Sequence[Study],
     out: str | Path,
@@ -569,7 +576,7 @@ def run_suite(
     result = SuiteResult(level, folder, started=datetime.now().isoformat(timespec="seconds"))
     wall0 = _time.perf_counter()
     for study in studies:
-        sub = folder / study.name.replace(" ", "_").replace(",", "").replace("=", "")
+        sub = folder / _folder_name(study.name)
         if echo:
             echo(f"{study.name}: {study.case} {' '.join(study.sets)}")
         t0 = _time.perf_counter()
@@ -588,7 +595,49 @@ def run_suite(
             echo(f"  {passed}/{len(rows)} rows pass ({wall:.1f} s)")
     result.wall_seconds = _time.perf_counter() - wall0
     (folder / "validation.md").write_text(markdown(result), encoding="utf-8")
+    write_json_atomic(folder / "validation.json", as_dict(result))
+    from isphflume.report import write_report
+
+    write_report(folder)  # report.html: the table, then each study's run
     return result
+
+
+def as_dict(result: SuiteResult) -> dict[str, Any]:
+    """The suite's rows as JSON-ready data (``validation.json``): what ran, where, and
+    each row's measured value, reference, error, band, verdict, wall time and citation."""
+    import os
+
+    from isphflume import __version__
+
+    rows = []
+    for r in result.rows:
+        rows.append({
+            "study": r.study,
+            "folder": _folder_name(r.study),
+            "quantity": r.check.quantity,
+            "unit": r.check.unit,
+            "measured": r.measured,
+            "reference": r.reference,
+            "error": r.error,
+            "error_unit": "%" if r.check.compare == "percent" else r.check.unit,
+            "tolerance": r.check.tolerance(),
+            "passed": r.passed,
+            "wall_seconds": r.wall_seconds,
+            "citation": r.check.citation,
+            "basis": r.check.basis,
+            "note": r.note,
+        })  # fmt: skip
+    return {
+        "level": result.level,
+        "isphflume": __version__,
+        "commit": _commit(),
+        "started": result.started,
+        "machine": f"{platform.node()} ({platform.machine()}, {os.cpu_count()} cores)",
+        "python": platform.python_version(),
+        "wall_seconds": result.wall_seconds,
+        "passed": result.passed,
+        "rows": rows,
+    }
 
 
 def _commit() -> str:
