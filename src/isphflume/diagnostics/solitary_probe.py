@@ -249,6 +249,20 @@ class SolitaryProbe(Probe):
             height_departure_max_percent=float(100.0 * np.max(np.abs(h_run / h0 - 1.0))),
             height_slope_percent_per_s=100.0 * slope / wave.height,
         )
+        # the same until the end wall is two half-widths (h/alpha) ahead of the crest: a
+        # long wave (small eps) runs up the wall while its crest is still metres from it,
+        # and the crest within 0.5 m of the wall is then raised by its own reflection
+        free = run & (xc <= self.length - 2.0 * self.depth / max(wave.alpha, 1e-6))
+        free &= np.cumsum(run & ~free) == 0
+        if free.sum() >= 3:
+            h_free = hc[free]
+            out.update(
+                t_end_free=float(t[free][-1]),
+                height_departure_max_free_percent=float(100.0 * np.max(np.abs(h_free / h0 - 1.0))),
+                height_slope_free_percent_per_s=100.0
+                * float(np.polyfit(t[free], h_free, 1)[0])
+                / wave.height,
+            )
         return out
 
     def write(self, folder: Path) -> None:
