@@ -454,8 +454,9 @@ class Flume:
         pa, ph = self.particles, self.physics
         f = self.fluid
         self._u_n, self._w_n = pa.u.copy(), pa.w.copy()
+        fluid_nu = ph.nu_particle > 0 and not ph.particle_viscosity_walls
         if (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
-                or ph.nu_particle > 0):  # fmt: skip
+                or fluid_nu):  # fmt: skip
             # the fluid's own correction matrix: for nu_p here, the corrected divergence
             # and the walls' velocity gradient below
             reg.lfluid = cs.correction_matrix(
@@ -466,7 +467,7 @@ class Flume:
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, pa.link,
             nu, ph.eta2, f, self.skip_viscous,
         )  # fmt: skip
-        if ph.nu_particle > 0 and not ph.particle_viscosity_walls:
+        if fluid_nu:
             q = cs.laplacian_correction(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, ph.eta2, f, f, *reg.lfluid
             )
