@@ -108,6 +108,16 @@ def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, 
     return gx, gz
 
 
+@njit(cache=True, inline="always")
+def coefficient(vol_j, fij, xij, zij, eta2, qx, qz):
+    """The consistent Laplacian's coefficient of (p_j - p_i) in row i (1/m^2): eq. 19's
+    c_ij = -2 V_j r_ij . grad_i W_ij / (r_ij^2 + eta^2), less V_j F_ij (q_i . r_ij)."""
+    r2 = xij * xij + zij * zij
+    c = -2.0 * vol_j * r2 * fij / (r2 + eta2)
+    c -= vol_j * fij * (qx * xij + qz * zij)
+    return c
+
+
 @njit(cache=True, parallel=True)
 def laplacian_correction(ptr, idx, xij, zij, fij, vol, eta2, mask, include, lxx, lxz, lzz, ok):
     """q_i = L_i^T b_i, b_i = sum_{j: include[j]} c_ij r_ji, for i in ``mask`` where L_i
@@ -158,9 +168,7 @@ def _consistent_laplacian(ptr, idx, xij, zij, fij, vol, p, pd, eta2, mask, inclu
             j = idx[k]
             if not include[j]:
                 continue
-            r2 = xij[k] * xij[k] + zij[k] * zij[k]
-            c = -2.0 * vol[j] * r2 * fij[k] / (r2 + eta2)
-            c -= vol[j] * fij[k] * (qx[i] * xij[k] + qz[i] * zij[k])
+            c = coefficient(vol[j], fij[k], xij[k], zij[k], eta2, qx[i], qz[i])
             s += c * (pd[j] - p[i])
         out[i] = s
     return out
@@ -186,11 +194,7 @@ def viscous_laplacian(ptr, idx, xij, zij, fij, vol, u, w, eta2, mask, qx, qz):
             j = idx[k]
             if not mask[j]:
                 continue
-            r2 = xij[k] * xij[k] + zij[k] * zij[k]
-            c = -2.0 * vol[j] * r2 * fij[k] / (r2 + eta2)
-            c -= vol[j] * fij[k] * (qx[i] * xij[k] + qz[i] * zij[k])
-            if c < 0.0:
-                c = 0.0
+            c = max(coefficient(vol[j], fij[k], xij[k], zij[k], eta2, qx[i], qz[i]), 0.0)
             su += c * (u[j] - u[i])
             sw += c * (w[j] - w[i])
         lu[i] = su
@@ -200,6 +204,7 @@ def viscous_laplacian(ptr, idx, xij, zij, fij, vol, u, w, eta2, mask, qx, qz):
 
 __all__ = [
     "DET_MIN",
+    "coefficient",
     "viscous_laplacian",
     "consistent_laplacian",
     "correction_matrix",

@@ -54,6 +54,7 @@ from numba import njit, prange
 from ..particles import FLUID as FLUID_KIND
 from ..particles import WALL as WALL_KIND
 from . import krylov
+from .consistent import coefficient
 from .kernel import alpha_d, w_of_r2
 
 
@@ -179,9 +180,7 @@ def _fill(ptr, idx, xij, zij, fij, h, vol, link, kind, unknown, dirichlet, eta2,
                     continue  # a dry wall: no part of this fluid row's support
                 # eq. 19, minus: c_ij = -2 V_j r_ij . grad W_ij / (r_ij^2 + eta^2), less
                 # the consistent Laplacian's first-order correction (sph.consistent)
-                r2 = xij[k] * xij[k] + zij[k] * zij[k]
-                c = -2.0 * vol[jj] * r2 * fij[k] / (r2 + eta2)
-                c -= vol[jj] * fij[k] * (qxi * xij[k] + qzi * zij[k])
+                c = coefficient(vol[jj], fij[k], xij[k], zij[k], eta2, qxi, qzi)
                 if c < 0.0:
                     c = 0.0  # keep the row an M-matrix row (see sph.consistent)
                 shift += c * offset[jj]  # a dummy's known excess over its wall's pressure
