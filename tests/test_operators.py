@@ -283,7 +283,7 @@ def test_support_sums_are_the_three_operators_bit_for_bit():
     vol = np.full(n, 0.05**2)
     nb = find_neighbours(x, z, active, 0.05)
     args = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol)
-    div_r, gcx, gcz, count = op.support_sums(*args, active, fluid)
+    div_r, gcx, gcz, count = op.support_sums(*args, active, fluid, np.ones(fluid.size, bool))
     assert np.array_equal(div_r, op.divergence_of_position(nb.ptr, nb.xij, nb.zij, nb.fij, vol, active, nb.idx))  # fmt: skip
     gx, gz = op.concentration_gradient(*args, fluid)
     assert np.array_equal(gcx, gx) and np.array_equal(gcz, gz)

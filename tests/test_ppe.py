@@ -207,7 +207,8 @@ def test_wall_rows_stop_the_flow_through_the_wall_line_only(wall_flow):
         lfluid = cs.correction_matrix(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, f, f, cs.DET_MIN
         )
-        grad, gap = flume._wall_flow(nb, SimpleNamespace(lfluid=lfluid))
+        grad_u = flume.fluid_velocity_gradient(nb, lfluid, u, w)
+        grad, gap = flume._wall_flow(nb, SimpleNamespace(grad_u=grad_u))
         _, b = assemble(
             nb, flume.vol, pa.link, pa.kind, flume.unknown, np.zeros(pa.n, bool),
             flume.physics.eta2, zeros, zeros, accel, 1000.0, flume.physics.h, (u, w),

@@ -2,8 +2,7 @@
 
 What the flume must do whatever the resolution: a wave forms whose crest is where the
 theory puts it, travels at the celerity and height measured for this resolution, and
-neither energy nor volume is created on the way, the wall guard firing only where the
-surface meets the paddle.
+neither energy nor volume is created on the way, the wall guard (almost) never firing.
 The bands are for this coarse resolution (dx = h/8), measured first and stated beside
 each assertion; the paper's resolution is a validation run, not a test.
 """
@@ -47,7 +46,9 @@ def test_wave_forms_where_theory_puts_it(summary):
 
 
 def test_celerity_in_its_measured_band(summary):
-    # measured -0.96 % against Grimshaw at dx = h/8 with p = 0 half a stretched layer above
+    # measured -0.80 % against Grimshaw (-0.79 % against the exact wave) at dx = h/8 with
+    # the step-end divergence (sph.divergence_free_at; -0.86 % without it); before it,
+    # -0.96 % with p = 0 half a stretched layer above
     # the surface particles (sph.surface_offset = "stretched") and the walls' rows
     # stopping the flow through the wall line (sph.wall_flow = "wall", with the corrected
     # divergence; -0.95 % with the last stop's rows and the difference form, whose bed
@@ -61,39 +62,40 @@ def test_celerity_in_its_measured_band(summary):
 
 
 def test_crest_height_near_target(summary):
-    # measured -2.45 % at t = 3 s and -1.87 % at formation (2.45 s), dx = h/8 (the last
-    # stop's wall rows and difference-form divergence: +0.51 % and -0.19 %, on a bed the
-    # wave felt 0.4 dx high)
+    # measured -1.64 % at t = 3 s and -1.38 % at formation, dx = h/8 (-2.28 % and -1.75 %
+    # with sph.divergence_free_at = "solve", the midpoint projection that compresses the
+    # wave; the stops before: -2.45 / -1.87 %, and +0.51 / -0.19 % with the older wall
+    # rows and difference-form divergence, on a bed the wave felt 0.4 dx high)
     measured = summary["measured"]
     assert abs(measured["height_error_percent"]["3"]) < 3.0
     assert abs(measured["propagation"]["height_at_formation_error_percent"]) < 3.0
 
 
 def test_the_scheme_creates_no_energy(summary):
-    # E - W, the fluid's energy less the paddle's work: measured +0.51 % of W at 3 s (the
-    # last stop's wall rows and difference-form divergence: -0.89 %; the eq15 scheme
-    # created +5.8 % on the same case); a scheme that feeds the wave like eq15 fails
+    # E - W, the fluid's energy less the paddle's work: measured +1.71 % of W at 3 s
+    # (+0.48 % with the midpoint projection, whose compression lowers the potential
+    # energy; older steps +0.51 % and -0.89 %; the eq15 scheme created +5.8 % on the same
+    # case); a scheme that feeds the wave like eq15 fails
     budget = summary["budget"]
     assert budget["paddle_work"][-1] > 0.0
     assert -0.05 < budget["final_balance_over_work"] < 0.02
 
 
 def test_the_volume_holds(summary):
-    # the fluid volume from the density sum: measured -0.06 % over 3 s (-0.22 % with the
-    # last stop's wall rows and difference-form divergence)
-    assert abs(summary["budget"]["volume_change_percent"]) < 1.0
+    # the fluid volume from the density sum: measured -0.047 % over 3 s, all of it during
+    # the stroke (-0.079 % with the midpoint projection; -0.22 % with older wall rows);
+    # tests/test_step_volume.py separates the two after the stroke at eps = 0.5
+    assert abs(summary["budget"]["volume_change_percent"]) < 0.2
 
 
-def test_the_wall_guard_fires_only_at_the_paddles_contact_line(summary):
-    # measured: no wall put-back, and 249 box clamps in 540 steps (87 with the last
-    # stop's wall rows, which held every particle beside a wall still along its normal),
-    # all of them the particle where the surface meets the paddle, 7.4-9.7 dx above the
-    # bed, from 0.7 s on, also after the paddle has stopped (the surface shift moves it
-    # along the surface, into the paddle); a scheme that lets fluid into the walls
-    # elsewhere (one more particle a step) fails here
+def test_the_wall_guard_hardly_fires(summary):
+    # measured: no wall put-back and no box clamp in 540 steps since no shift moves a
+    # particle nearer than dx to a wall (model.SHIFT_WALL_GAP); before that rule, 249
+    # clamps, all of them the particle where the surface meets the paddle, which the
+    # surface shift pushed into it. A scheme that lets fluid into the walls fails here
     corr = summary["corrections"]
     assert corr["wall_putback"] == 0
-    assert corr["box_clamp"] <= 0.8 * summary["steps"]
+    assert corr["box_clamp"] <= 0.05 * summary["steps"]
 
 
 def test_celerity_stops_where_the_end_wall_starts():

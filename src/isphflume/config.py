@@ -141,6 +141,8 @@ SCHEMES: dict[str, dict[str, Any]] = {
         "surface_offset": "half",
         "divergence": "difference",
         "wall_flow": "neighbour",
+        "divergence_free_at": "solve",
+        "free_surface_walls": "all",
     },
     # eq. 15 with the treatments of the last stops (surface reference, capped repulsion,
     # mirrored surface gradient, hydrostatic correction, particle-scale viscosity)
@@ -157,6 +159,8 @@ SCHEMES: dict[str, dict[str, Any]] = {
         "surface_offset": "half",
         "divergence": "difference",
         "wall_flow": "neighbour",
+        "divergence_free_at": "solve",
+        "free_surface_walls": "all",
     },
 }
 
@@ -180,6 +184,15 @@ class SPH(Section):
         lt=2,
         description="div r below this is free surface whatever the scan says (0: off; at"
         " most free_surface_threshold, which caps it)",
+    )
+    free_surface_walls: Literal["wet", "all"] = Field(
+        "wet",
+        description="which walls fill a support in div r and grad C of the free-surface"
+        " test: the wet ones (wet: a dry wall, above the water, is the air's side) or all"
+        " (the last stops': where the surface meets a wall, the dry wall above lifted the"
+        " corner particle's div r over the threshold as the water there was squeezed, and"
+        " the particle, then interior with air above it, was pushed into the water by its"
+        " own pressure, faster each step)",
     )
     gradient: Literal["consistent", "symmetric", "difference"] = Field(
         "consistent",
@@ -233,6 +246,15 @@ class SPH(Section):
         " drift dt/2 with u^n+1 (symplectic, second order); trapezoid: r += dt (u^n +"
         " u^n+1)/2 with the forces at r^n (not symplectic: a still surface's shortest"
         " waves grow); euler: eq. 10, r += dt u^n+1 (symplectic, first order)",
+    )
+    divergence_free_at: Literal["end", "solve"] = Field(
+        "end",
+        description="where the projection makes u^n+1 divergence-free: at the step's end"
+        " (end: the PPE's source carries -rho det(grad u^n), the area a step's explicit"
+        " drift takes from a strained flow, dt^2 det(grad u) a step, so that the step"
+        " keeps the fluid's area to second order in dt) or where the PPE is solved"
+        " (solve: the last stops'; a wave's strain compresses the water by dt det(grad u)"
+        " a second and the wave loses height)",
     )
     wall_flow: Literal["neighbour", "wall"] = Field(
         "wall",

@@ -14,7 +14,10 @@ one method a stage, in the leapfrog (drift-kick-drift, Stormer-Verlet) form by d
 3. predict      u* = u^n + dt (nu lap u^n + g) on fluid (eqs. 6, 18); walls take their
                 prescribed velocity at t^{n+1}, dummies their wall's
 4. source       -(rho/dt) div u* (eqs. 8, 16; by default kernel-gradient corrected,
-                tr(L grad u*), sph.divergence), plus a density-invariant relaxation when on
+                tr(L grad u*), sph.divergence), plus -rho det(grad u^n), so that u^{n+1}
+                is divergence-free at the step's end, not at the midpoint
+                (sph.divergence_free_at: the step then keeps the fluid's area to second
+                order), plus a density-invariant relaxation when on
 5. solve        one sparse matrix, Krylov solve warm-started from p^n: the consistent
                 Laplacian (sph.consistent) or eq. 19
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eq. 9): the consistent gradient over
@@ -81,6 +84,7 @@ class Physics:
     free_surface_threshold: float = 1.75
     free_surface_scan: bool = True
     free_surface_direct: float = 1.5
+    free_surface_walls: str = "wet"
     gradient: str = "consistent"
     dummy_pressure: str = "hydrostatic"
     wall_slip: str = "no-slip"
@@ -91,6 +95,7 @@ class Physics:
     surface_offset: str = "stretched"
     position_update: str = "leapfrog"
     wall_flow: str = "wall"
+    divergence_free_at: str = "end"
     free_surface_pressure: str = "extrapolated"
     wall_guard: bool = True
     shoreline: bool = False
@@ -129,6 +134,7 @@ class Physics:
             free_surface_threshold=s.free_surface_threshold,
             free_surface_scan=s.free_surface_scan,
             free_surface_direct=min(s.free_surface_direct, s.free_surface_threshold),
+            free_surface_walls=s.free_surface_walls,
             gradient=s.gradient,
             dummy_pressure=s.dummy_pressure,
             wall_slip=s.wall_slip,
@@ -139,6 +145,7 @@ class Physics:
             surface_offset=s.surface_offset,
             position_update=s.position_update,
             wall_flow=s.wall_flow,
+            divergence_free_at=s.divergence_free_at,
             free_surface_pressure=s.free_surface_pressure,
             wall_guard=s.wall_guard,
             shoreline=s.shoreline,
@@ -196,7 +203,9 @@ class Regions:
     lmat      the consistent gradient's correction matrices (fluid, wet walls and their
               dummies), set by the source stage
     lfluid    the same over the fluid alone (the corrected divergence, and the velocity
-              gradient the walls' rows extrapolate with), set by the source stage
+              gradient the walls' rows extrapolate with), set by the predict stage
+    grad_u    (du/dx, du/dz, dw/dx, dw/dz) of u^n over the fluid with lfluid (1/s), set by
+              the predict stage when the walls' rows or the step-end divergence read it
     """
 
     surface: np.ndarray
@@ -212,6 +221,7 @@ class Regions:
     grad_c: tuple
     lmat: tuple | None = None
     lfluid: tuple | None = None
+    grad_u: tuple | None = None
     walls: np.ndarray | None = None
     shore: np.ndarray | None = None
     edge: np.ndarray | None = None
@@ -357,20 +367,27 @@ class Flume:
         step (:class:`Regions`)."""
         pa, ph = self.particles, self.physics
         fluid = self.fluid
+        # a wall particle with no fluid level with or above it is dry: p = 0
+        wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, WET_BELOW * ph.dx)
+        dry = (pa.kind == WALL) & ~wet
+        wet &= pa.kind == WALL
         # div r, grad C (for the surface scan and for shifting) and the fluid neighbours
-        # in one pass over the pairs
+        # in one pass over the pairs; with sph.free_surface_walls = "wet" a dry wall (the
+        # air's side of the wall) fills no support: the particle where the surface meets
+        # a wall keeps the div r of a surface corner however close it comes to the wall
+        if ph.free_surface_walls == "wet":
+            fills = ~dry
+            fills[self.dummy] = ~dry[self.dummy_wall]  # a dry wall's dummies with it
+        else:
+            fills = np.ones(pa.n, dtype=bool)
         pa.div_r, gcx, gcz, n_fluid = op.support_sums(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.active, fluid
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.active, fluid, fills
         )
         grad_c = (gcx, gcz)
         surface = free_surface(
             pa.div_r, fluid, ph.free_surface_threshold, nb, self.vol,
             ph.free_surface_scan, grad_c, ph.free_surface_direct,
         )  # fmt: skip
-        # a wall particle with no fluid level with or above it is dry: p = 0
-        wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, WET_BELOW * ph.dx)
-        dry = (pa.kind == WALL) & ~wet
-        wet &= pa.kind == WALL
         # a splash is a drop in the air: a particle on a wet wall (the shoreline's wedge,
         # one particle deep) is carried by the wall's pressure, so its wet wall neighbours
         # count with its fluid ones (sph.shoreline; without, the wedge fell freely onto
@@ -456,13 +473,18 @@ class Flume:
         f = self.fluid
         self._u_n, self._w_n = pa.u.copy(), pa.w.copy()
         fluid_nu = ph.nu_particle > 0 and not ph.particle_viscosity_walls
+        end = ph.divergence_free_at == "end"
         if (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
-                or fluid_nu):  # fmt: skip
-            # the fluid's own correction matrix: for nu_p here, the corrected divergence
-            # and the walls' velocity gradient below
+                or fluid_nu or end):  # fmt: skip
+            # the fluid's own correction matrix: for nu_p here, the corrected divergence,
+            # the walls' velocity gradient and the step-end divergence below
             reg.lfluid = cs.correction_matrix(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, f, f, FLUID_DET_MIN
             )
+        if ph.wall_flow == "wall" or end:
+            # grad u^n over the fluid (corrected: exact for a linear field), at the
+            # midpoint: for the walls' rows and the step-end divergence (1/s)
+            reg.grad_u = self.fluid_velocity_gradient(nb, reg.lfluid, pa.u, pa.w)
         nu = ph.nu if ph.particle_viscosity_walls else ph.viscosity
         ax, az = op.viscous_acceleration(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, pa.link,
@@ -488,8 +510,9 @@ class Flume:
 
     # 4. source ----------------------------------------------------------------------
     def source(self, nb, reg: Regions, us, ws, dt: float):
-        """The PPE's right-hand side -(rho/dt) div u* (eqs. 8, 16), the density-invariant
-        term when on, the walls' (g - a_wall) and the dummies' hydrostatic offsets."""
+        """The PPE's right-hand side -(rho/dt) (div u* - s) (eqs. 8, 16; s the step-end
+        divergence, :meth:`step_end_divergence`), the density-invariant term when on, the
+        walls' (g - a_wall) and the dummies' hydrostatic offsets."""
         pa, ph = self.particles, self.physics
         rho = ph.density
         if self.consistent:
@@ -518,6 +541,9 @@ class Flume:
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, self.fluid
             )
         source = -(rho / dt) * div_us  # the matrix is minus the Laplacian
+        if ph.divergence_free_at == "end":
+            # div u^{n+1} = s here, so that it is 0 at the step's end
+            source += (rho / dt) * self.step_end_divergence(reg, dt)
         if ph.density_correction > 0:
             # density-invariant term after Asai et al. (2012), lap p += gamma (rho0 - rho*)/dt^2
             # with rho* = rho sum_j V_j W_ij; written as relaxation over tau = sqrt(h/g), i.e.
@@ -550,6 +576,35 @@ class Flume:
                 accel_x[d] * (pa.x[d] - pa.x[w_]) + accel_z[d] * (pa.z[d] - pa.z[w_])
             )
         return source, (accel_x, accel_z), offset
+
+    def fluid_velocity_gradient(self, nb, lfluid, u, w):
+        """(du/dx, du/dz, dw/dx, dw/dz) over the fluid neighbours, kernel-gradient
+        corrected with the fluid's own matrices ``lfluid`` (exact for a linear field), 1/s."""
+        f = self.fluid
+        gux, guz = cs.corrected_gradient(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, u, u, f, f, *lfluid
+        )
+        gwx, gwz = cs.corrected_gradient(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, w, w, f, f, *lfluid
+        )
+        return gux, guz, gwx, gwz
+
+    def step_end_divergence(self, reg: Regions, dt: float):
+        """The divergence s (1/s) to give u^{n+1} where the PPE is solved so that it is
+        divergence-free at the step's end (sph.divergence_free_at = "end").
+
+        A drift r += d u over a velocity field with gradient A changes a particle's area
+        by det(I + d A) = 1 + d tr A + d^2 det A, and a u divergence-free where it was
+        projected has, a drift d later, the divergence -d tr(A A) = 2 d det A (2-D,
+        tr A = 0).  Over the leapfrog's two half drifts a step so changes the area by
+        dt^2 det A (over eq. 10's single drift the same): an irrotational strain, with
+        det A = -(u_x^2 + u_z^2) < 0, is compressed by dt det A a second.  With
+        s = -dt det A (A = grad u^n at the midpoint) the step's area changes by O(dt^3).
+        0 where the fluid's correction matrix is degenerate (a film, a splash: there
+        grad u is not measured)."""
+        gux, guz, gwx, gwz = reg.grad_u
+        ok = reg.lfluid[3]
+        return np.where(self.fluid & ok, -dt * (gux * gwz - guz * gwx), 0.0)
 
     # 5. solve -----------------------------------------------------------------------
     def solve(self, nb, reg: Regions, source, accel, offset, dt: float, clock):
@@ -588,16 +643,9 @@ class Flume:
         linear field) over its height above the line, the wall particles sitting dx/2
         behind it; returns that gradient (1/s) and dx/2 (m).  With "neighbour": (None,
         0), each neighbour's own normal velocity."""
-        if reg.lfluid is None or self.physics.wall_flow != "wall":
+        if reg.grad_u is None or self.physics.wall_flow != "wall":
             return None, 0.0
-        f, u, w = self.fluid, self._u_n, self._w_n
-        gux, guz = cs.corrected_gradient(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, u, u, f, f, *reg.lfluid
-        )
-        gwx, gwz = cs.corrected_gradient(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, w, w, f, f, *reg.lfluid
-        )
-        return (gux, guz, gwx, gwz), 0.5 * self.physics.dx
+        return reg.grad_u, 0.5 * self.physics.dx
 
     def surface_offset(self):
         """How far beyond a free-surface particle the surface (p = 0) lies, m: dx/2, or

@@ -34,11 +34,12 @@ def divergence_of_position(ptr, xij, zij, fij, vol, active, idx):
 
 
 @njit(cache=True, parallel=True)
-def support_sums(ptr, idx, xij, zij, fij, vol, active, fluid):
-    """The classification's three sums over every neighbour, in one pass over the pairs:
-    :func:`divergence_of_position` on ``active``, :func:`concentration_gradient` on
-    ``fluid`` (1/m) and :func:`fluid_neighbour_count` (every particle), with the same
-    bits as those three.  Returns (div_r, gcx, gcz, n_fluid)."""
+def support_sums(ptr, idx, xij, zij, fij, vol, active, fluid, include):
+    """The classification's three sums, in one pass over the pairs:
+    :func:`divergence_of_position` on ``active`` and :func:`concentration_gradient` on
+    ``fluid`` (1/m), both over the neighbours j with ``include[j]``, and
+    :func:`fluid_neighbour_count` (every particle); with ``include`` everywhere true,
+    the same bits as those three.  Returns (div_r, gcx, gcz, n_fluid)."""
     n = ptr.size - 1
     div_r = np.zeros(n)
     gx = np.zeros(n)
@@ -51,12 +52,14 @@ def support_sums(ptr, idx, xij, zij, fij, vol, active, fluid):
         c = 0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
+            if fluid[j]:
+                c += 1
+            if not include[j]:
+                continue
             s -= vol[j] * (xij[k] * xij[k] + zij[k] * zij[k]) * fij[k]
             v = vol[j] * fij[k]
             cx += v * xij[k]
             cz += v * zij[k]
-            if fluid[j]:
-                c += 1
         if active[i]:
             div_r[i] = s
         if fluid[i]:
