@@ -307,10 +307,10 @@ QUICK: tuple[Study, ...] = (
                 "m/s",
                 EXACT,
                 "percent",
-                -1.73,
-                0.27,
-                "measured -0.73 % (the walls' rows at the wall line, the corrected divergence;"
-                " -0.61 % before both); band +-1 %",
+                -1.50,
+                0.50,
+                "measured -0.50 % (the step-end divergence and the wet-wall surface test;"
+                " -0.73 % before them); band +-1 %",
             ),
             Check(
                 "celerity",
@@ -318,9 +318,9 @@ QUICK: tuple[Study, ...] = (
                 "m/s",
                 GRIMSHAW,
                 "percent",
-                -1.75,
-                0.25,
-                "measured -0.75 % (-0.62 % before); band +-1 %",
+                -1.51,
+                0.49,
+                "measured -0.51 % (-0.75 % before); band +-1 %",
             ),
             Check(
                 "crest height at formation",
@@ -328,10 +328,9 @@ QUICK: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -3.3,
-                -0.3,
-                "measured -1.79 % at 2.45 s (stretched surface reading; -1.1 % before);"
-                " band +-1.5 %",
+                -2.61,
+                0.39,
+                "measured -1.11 % at 2.45 s (-1.79 % before the step-end divergence); band +-1.5 %",
             ),
             Check(
                 "crest height at t = 3 s",
@@ -339,9 +338,9 @@ QUICK: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -3.85,
-                -0.85,
-                "measured -2.33 % (-0.9 % before); band +-1.5 %",
+                -2.84,
+                0.16,
+                "measured -1.34 % (-2.33 % before the step-end divergence); band +-1.5 %",
             ),
             Check(
                 "crest height at t = 5 s",
@@ -349,10 +348,10 @@ QUICK: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -4.8,
-                -1.8,
-                "measured -3.29 % (-1.5 % of H since formation; before, the crest grew to"
-                " +1.25 %); band +-1.5 %",
+                -3.12,
+                -0.12,
+                "measured -1.62 % (-0.5 % of H since formation; -3.29 % before the step-end"
+                " divergence, and before that the crest grew to +1.25 %); band +-1.5 %",
             ),
             Check(
                 "profile RMS error at t = 3 s",
@@ -465,10 +464,10 @@ FULL: tuple[Study, ...] = (
                 "m/s",
                 EXACT,
                 "percent",
-                -0.85,
-                0.15,
-                "README: -0.35 % (dx = 0.008 m, 10 s; -0.16 % before the walls' rows and the"
-                " corrected divergence); band +-0.5 %",
+                -0.75,
+                0.25,
+                "README: -0.25 % (dx = 0.008 m, 10 s; -0.37 % before the step-end"
+                " divergence); band +-0.5 %",
             ),
             Check(
                 "crest height at formation",
@@ -476,9 +475,9 @@ FULL: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -2.27,
-                -0.27,
-                "README: -1.27 % (-1.64 % before); band +-1 %",
+                -2.07,
+                -0.07,
+                "README: -1.07 % (-1.27 % before the step-end divergence); band +-1 %",
             ),
             Check(
                 "crest height at t = 5 s",
@@ -486,9 +485,9 @@ FULL: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -3.52,
-                -0.52,
-                "README: -2.02 % (-0.93 % before: it grew); band +-1.5 %",
+                -3.03,
+                -0.03,
+                "README: -1.53 % (-2.02 % before the step-end divergence); band +-1.5 %",
             ),
             Check(
                 "profile RMS error at t = 3 s",
@@ -498,7 +497,7 @@ FULL: tuple[Study, ...] = (
                 "difference",
                 0.0,
                 0.015,
-                "README: 0.0080 H (0.0121 H before); band 0.015 H",
+                "README: 0.0086 H (0.0080 H before the step-end divergence); band 0.015 H",
             ),
             Check(
                 "profile RMS error at t = 5 s",
@@ -508,7 +507,7 @@ FULL: tuple[Study, ...] = (
                 "difference",
                 0.0,
                 0.02,
-                "README: 0.0098 H (0.0161 H before); band 0.02 H (the issue's target)",
+                "README: 0.0100 H (0.0098 H before); band 0.02 H (the issue's target)",
             ),
         ),  # fmt: skip
         "h = 0.2 m, eps = 0.3, dx = 0.008 m (25 particles over h), 10 s, 36 682 particles",
