@@ -361,8 +361,8 @@ QUICK: tuple[Study, ...] = (
                 "difference",
                 0.0,
                 0.035,
-                "measured 0.019 H (0.026 H before the walls' rows and the corrected"
-                " divergence); band 0.035 H",
+                "measured 0.021 H (0.019 H before the step-end divergence, 0.026 H before"
+                " the walls' rows and the corrected divergence); band 0.035 H",
             ),
             Check(
                 "fluid volume change at 5 s",
@@ -372,7 +372,7 @@ QUICK: tuple[Study, ...] = (
                 "difference",
                 -0.5,
                 0.5,
-                "measured -0.002 % (-0.11 % before); band +-0.5 %",
+                "measured -0.016 % (-0.002 % before the step-end divergence); band +-0.5 %",
             ),
         ),  # fmt: skip
         "h = 0.2 m, eps = 0.3, 10 m channel, dx = 0.02 m (10 particles over h), 5 s",
