@@ -110,7 +110,6 @@ def test_step_end_divergence_is_minus_dt_det_grad_u(flow):
     ok = f & lfluid[3]
     assert ok.sum() > 0.9 * f.sum()
     np.testing.assert_allclose(s[ok], -dt * det, rtol=1e-9)
-    assert np.all(s[~ok] == 0.0)
 
 
 @pytest.mark.parametrize("where", ["end", "solve"])

@@ -254,7 +254,8 @@ class SPH(Section):
         " drift takes from a strained flow, dt^2 det(grad u) a step, so that the step"
         " keeps the fluid's area to second order in dt) or where the PPE is solved"
         " (solve: the last stops'; a wave's strain compresses the water by dt det(grad u)"
-        " a second and the wave loses height)",
+        " a second and the wave loses height). Derived for the leapfrog and eq. 10; with"
+        " the trapezoid update it halves that error, no more",
     )
     wall_flow: Literal["neighbour", "wall"] = Field(
         "wall",

@@ -599,9 +599,11 @@ class Flume:
         tr A = 0).  Over the leapfrog's two half drifts a step so changes the area by
         dt^2 det A (over eq. 10's single drift the same): an irrotational strain, with
         det A = -(u_x^2 + u_z^2) < 0, is compressed by dt det A a second.  With
-        s = -dt det A (A = grad u^n at the midpoint) the step's area changes by O(dt^3).
-        0 where the fluid's correction matrix is degenerate (a film, a splash: there
-        grad u is not measured)."""
+        s = -dt det A (A = grad u^n at the midpoint) the step's area changes by O(dt^3)
+        (for the leapfrog and eq. 10; the trapezoid update drifts with both fields over
+        the whole step, and this s cancels half of its error only).  s is 0 where the
+        fluid's correction matrix is degenerate (a film, a splash: there grad u is not
+        measured)."""
         gux, guz, gwx, gwz = reg.grad_u
         ok = reg.lfluid[3]
         return np.where(self.fluid & ok, -dt * (gux * gwz - guz * gwx), 0.0)
