@@ -14,22 +14,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+#: the coarse CI flume (dx = h/8, 3 s), the one tests/test_solitary.py runs
+from test_solitary import SETS as COARSE_FLUME
+
 from isphflume.geometry import hydrostatic_tank
 from isphflume.model import Flume, Physics
 from isphflume.sph import consistent as cs
 from isphflume.sph.neighbours import find_neighbours
-
-#: the coarse CI flume of tests/test_solitary.py (dx = h/8, 3 s)
-COARSE_FLUME = [
-    "resolution.dx=0.025",
-    "flume.length_factor=30",
-    "time.end=3.0",
-    "output.vtk=false",
-    "output.figures=false",
-    "measure.gauges=[2.0, 4.0]",
-    "measure.snapshot_times=[3.0]",
-    "measure.profile_stations=[2.0]",
-]
 
 
 def _area(p):
