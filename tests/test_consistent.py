@@ -52,18 +52,47 @@ def patch(request):
     return block(request.param)
 
 
-def test_corrected_gradient_is_exact_for_a_linear_field_everywhere(patch):
+@pytest.mark.parametrize("gradient", [cs.corrected_gradient, cs.fitted_gradient])
+def test_both_gradients_are_exact_for_a_linear_field_everywhere(patch, gradient):
     x, z, active, vol, nb = patch
     p = linear(x, z)
     lmat = cs.correction_matrix(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, active, active, cs.DET_MIN
     )
-    gx, gz = cs.corrected_gradient(
-        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, p, p, active, active, *lmat
-    )
+    args = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, p, p, active, active, *lmat)
+    gx, gz = gradient(*args, active) if gradient is cs.fitted_gradient else gradient(*args)
     # every particle, the surface row and the quarter-support corners included
     assert np.allclose(gx, A_X, rtol=1e-9)
     assert np.allclose(gz, A_Z, rtol=1e-9)
+
+
+def test_a_surface_particles_own_peak_is_no_slope_of_the_fitted_gradient(patch):
+    """A pressure peak on one particle of the surface row (p_i raised by 1 kPa over a
+    linear field): the kernel-gradient-corrected gradient reads it as a slope of order
+    1 kPa / dx rising to the air (it pushes the particle into its neighbours), the
+    fitted one, whose value at r_i is the neighbours' fit, is still the field's gradient,
+    there and deep inside."""
+    x, z, active, vol, nb = patch
+    p = linear(x, z)
+    top = np.flatnonzero(z > z.max() - 0.6 * DX)
+    i = top[top.size // 2]
+    deep = int(np.argmin((x - x.mean()) ** 2 + (z - z.mean()) ** 2))
+    lmat = cs.correction_matrix(
+        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, active, active, cs.DET_MIN
+    )
+    for k in (i, deep):
+        own = p.copy()
+        own[k] += 1.0e3
+        args = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, own, own, active, active, *lmat)
+        fx, fz = cs.fitted_gradient(*args, active)
+        assert abs(fx[k] - A_X) < 1e-6 * abs(A_Z) and abs(fz[k] - A_Z) < 1e-6 * abs(A_Z)
+    peak = p.copy()
+    peak[i] += 1.0e3
+    _, kz = cs.corrected_gradient(
+        nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, peak, peak, active, active, *lmat
+    )
+    # -(p_i - fit) L gC: upwards, of order 1 kPa / dx
+    assert kz[i] - A_Z > 0.3e3 / DX
 
 
 def test_eq15_is_not_exact_on_the_truncated_supports(patch):

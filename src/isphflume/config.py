@@ -257,6 +257,16 @@ class SPH(Section):
         " a second and the wave loses height). Derived for the leapfrog and eq. 10; with"
         " the trapezoid update it halves that error, no more",
     )
+    gradient_intercept: Literal["fitted", "own"] = Field(
+        "fitted",
+        description="with the consistent gradient: the value at a fluid particle the"
+        " differences p_j - p_i are taken from: the linear least-squares fit through its"
+        " neighbours' pressures (fitted: the gradient is the fit's slope, so a particle's"
+        " own pressure peak is no slope on a support the surface truncates) or its own p_i"
+        " (own: Bonet & Lok's kernel-gradient correction; such a peak pushes its particle"
+        " into its neighbours, and near the surface it grew 1.2-1.4 times a step until the"
+        " time step collapsed). Both are exact for a linear pressure",
+    )
     wall_flow: Literal["neighbour", "wall"] = Field(
         "wall",
         description="what a wall's Neumann row stops over a step: the flow through the wall"

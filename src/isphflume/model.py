@@ -96,6 +96,7 @@ class Physics:
     position_update: str = "leapfrog"
     wall_flow: str = "wall"
     divergence_free_at: str = "end"
+    gradient_intercept: str = "fitted"
     free_surface_pressure: str = "extrapolated"
     wall_guard: bool = True
     shoreline: bool = False
@@ -146,6 +147,7 @@ class Physics:
             position_update=s.position_update,
             wall_flow=s.wall_flow,
             divergence_free_at=s.divergence_free_at,
+            gradient_intercept=s.gradient_intercept,
             free_surface_pressure=s.free_surface_pressure,
             wall_guard=s.wall_guard,
             shoreline=s.shoreline,
@@ -285,6 +287,10 @@ class Flume:
         self._pairs = NeighbourBuffers()
         self._paddle_at = _PaddleAt()
         self.consistent = self.physics.gradient == "consistent"
+        # the consistent pressure gradient (sph.gradient_intercept)
+        self._grad_p = (
+            cs.fitted_gradient if self.physics.gradient_intercept == "fitted" else _own_gradient
+        )
         self._rest_sum = lattice_sum(self.physics.h / self.physics.dx) if self.consistent else 1.0
         # for sph.surface_offset = "stretched": the bed line under each x (the upward
         # walls' particles dx/2 beneath it) and the still level (the top fluid row + dx/2)
@@ -676,9 +682,9 @@ class Flume:
         SPLASH_NEIGHBOURS fluid neighbours) feels no pressure: its neighbours' pressures,
         read across a support it mostly lacks, shot such drops out of the dam-break tank."""
         if self.consistent:
-            gx, gz = cs.corrected_gradient(
+            gx, gz = self._grad_p(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, self.fluid, ~reg.dry,
-                *reg.lmat,
+                *reg.lmat, self.fluid & ~reg.surface,
             )  # fmt: skip
         else:
             gx, gz = eq15_gradient(
@@ -819,6 +825,11 @@ class Flume:
             WALL, self.fluid, SHIFT_WALL_GAP * self.physics.dx,
         )  # fmt: skip
         return sx, sz
+
+
+def _own_gradient(*args):
+    """cs.corrected_gradient with fitted_gradient's arguments (the ``fit`` mask unused)."""
+    return cs.corrected_gradient(*args[:-1])
 
 
 class _PaddleAt:

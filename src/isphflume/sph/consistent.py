@@ -108,6 +108,75 @@ def corrected_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, 
     return gx, gz
 
 
+#: the fitted gradient's Schur complement W0 - gC . L gC (see :func:`fitted_gradient`)
+#: below this fraction of W0: the neighbours lie nearly on a line through the particle,
+#: and no plane through them is determined; the particle keeps its own p_i
+FIT_MIN = 1e-3
+
+
+@njit(cache=True, parallel=True)
+def fitted_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, lxz, lzz, ok, fit):
+    """The slope of the linear least-squares fit of the neighbours' ``ad`` around r_i,
+    for i in ``mask`` (units of a per metre), with weights w_j = -V_j F_ij >= 0
+    (grad_i W_ij = F_ij r_ij).
+
+    Fitting a_j ~ c + g . r_ji over the included j, the normal equations are
+    W0 c + gC . g = P0 and gC c + M g = S, with W0 = sum w_j, gC = sum V_j grad_i W_ij,
+    M_i of :func:`correction_matrix`, P0 = sum w_j a_j and S = sum V_j a_j grad_i W_ij;
+    so c = (P0 - gC . L S) / (W0 - gC . L gC) and g = L (S - c gC).  That is
+    :func:`corrected_gradient` with the particle's own value a_i replaced by c, the fit's
+    value at r_i: exact for a linear field as it is (the fit is then the field), but a
+    particle's own pressure no longer enters its own gradient.  On a support the free
+    surface truncates, gC (which points into the fluid) is not 0 and the corrected
+    gradient reads a peak of p_i as the slope -(p_i - p_j) L gC: the peak pushes its
+    particle into its neighbours, which compresses its support and raises the peak the
+    next step (the particle-scale instability of the near-surface band).  On a full, symmetric support
+    gC = 0 and the two agree.
+
+    Only on particles in ``fit``: elsewhere, where L is no inverse (``ok`` False) and
+    where the fit is not determined (FIT_MIN), c = a_i, the corrected gradient.  A
+    free-surface particle's p_i is its boundary condition's (0, or extrapolated to 0 at
+    the surface beyond it), not the PPE's: its own p_i is what holds it to the surface.
+    Fitted through its neighbours, whose pressures do not depend on where it is, the
+    gradient on a surface particle balanced gravity at any height, and a shoreline's
+    surface particle rose 8 % faster each step from rest (measured, runup case)."""
+    n = ptr.size - 1
+    gx = np.zeros(n)
+    gz = np.zeros(n)
+    for i in prange(n):
+        if not mask[i]:
+            continue
+        w0 = 0.0
+        p0 = 0.0
+        cx = 0.0
+        cz = 0.0
+        sx = 0.0
+        sz = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if not include[j]:
+                continue
+            vf = vol[j] * fij[k]
+            w0 -= vf
+            p0 -= vf * ad[j]
+            cx += vf * xij[k]
+            cz += vf * zij[k]
+            sx += vf * ad[j] * xij[k]
+            sz += vf * ad[j] * zij[k]
+        c = a[i]
+        if fit[i] and ok[i]:
+            lcx = lxx[i] * cx + lxz[i] * cz
+            lcz = lxz[i] * cx + lzz[i] * cz
+            schur = w0 - (cx * lcx + cz * lcz)
+            if schur > FIT_MIN * w0:
+                c = (p0 - (lcx * sx + lcz * sz)) / schur
+        sx -= c * cx
+        sz -= c * cz
+        gx[i] = lxx[i] * sx + lxz[i] * sz
+        gz[i] = lxz[i] * sx + lzz[i] * sz
+    return gx, gz
+
+
 @njit(cache=True, inline="always")
 def coefficient(vol_j, fij, xij, zij, eta2, qx, qz):
     """The consistent Laplacian's coefficient of (p_j - p_i) in row i (1/m^2): eq. 19's
@@ -209,5 +278,7 @@ __all__ = [
     "consistent_laplacian",
     "correction_matrix",
     "corrected_gradient",
+    "fitted_gradient",
+    "FIT_MIN",
     "laplacian_correction",
 ]
