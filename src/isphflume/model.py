@@ -48,6 +48,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .absorber import Absorber
 from .geometry import stretched_half_layer, wall_normals
 from .particles import DUMMY, FLUID, WALL, Particles
 from .sph import consistent as cs
@@ -249,6 +250,8 @@ class Flume:
     physics: Physics
     solver: PressureSolver = field(default_factory=PressureSolver)
     paddle: Paddle | None = None
+    # a damping zone before the end wall (isphflume.absorber; counted as "absorber")
+    absorber: Absorber | None = None
     time: float = 0.0
     steps: int = 0
     accel_max: float = 0.0  # largest fluid acceleration of the last step, m/s^2
@@ -262,6 +265,8 @@ class Flume:
 
     def __post_init__(self) -> None:
         pa = self.particles
+        if self.absorber is not None:
+            self.corrections.setdefault("absorber", 0)
         self.fluid = pa.kind == FLUID
         self.active = pa.kind != DUMMY
         self.vol = np.full(pa.n, self.physics.dx**2)
@@ -349,6 +354,9 @@ class Flume:
         p, pd, info = self.solve(nb, reg, source, accel, offset, dt, clock)
         gx, gz = self.pressure_gradient(nb, reg, p, pd)
         self.correct(reg, us, ws, gx, gz, p, dt)
+        if self.absorber is not None:
+            pa = self.particles
+            self.corrections["absorber"] += self.absorber.damp(pa.x, pa.u, pa.w, self.fluid, dt)
         clock.lap("update")
         self.move(nb, reg, dt)
         # force per unit mass on the fluid (eq. 20): pressure, viscous and gravity

@@ -62,7 +62,9 @@ def build(case: Case) -> Flume:
         rebuild_iterations=s.amg_rebuild_iterations,
         first_guess=s.first_guess,
     )
-    return Flume(particles, Physics.from_case(case), solver, paddle=paddle)
+    return Flume(
+        particles, Physics.from_case(case), solver, paddle=paddle, absorber=kind.absorber(case)
+    )
 
 
 def check_state(flume: Flume, case: Case, dt: float) -> str | None:

@@ -165,6 +165,10 @@ class Kind(ABC):
         """(x_min, x_max, z_min, z_max), m: fluid outside this box is a blow-up."""
 
     # ------------------------------------------------------------------ measurement
+    def absorber(self, case: Case):
+        """The kind's damping zone (:class:`isphflume.absorber.Absorber`), or None."""
+        return None
+
     def probe(self, case: Case, flume: Flume) -> Probe:
         """The recorder of this kind's measurements for one run."""
         return Probe(case, flume)

@@ -43,6 +43,13 @@ class Flume(Section):
     depth: float = Field(0.2, gt=0, description="still water depth h, m")
     length_factor: float = Field(50.0, gt=2, description="channel length / h")
     height_factor: float = Field(2.0, gt=1, description="wall height / h")
+    absorber_wavelengths: float = Field(
+        0.0,
+        ge=0,
+        description="length of a damping zone before the end wall, in the target wave's"
+        " effective wavelengths 2 pi h / alpha (isphflume.absorber; 0: none, the wall"
+        " reflects the wave)",
+    )
 
 
 class Wave(Section):
@@ -196,6 +203,30 @@ class Solitary(Kind):
                 )
 
         check_profile(case.bed, *_channel(case), dx)
+        if f.absorber_wavelengths > 0:
+            zone = self._absorber_length(case)
+            if zone >= 0.5 * channel:
+                raise ValueError(
+                    f"flume.absorber_wavelengths = {f.absorber_wavelengths:g} makes a"
+                    f" damping zone {zone:.3g} m long, at least half the {channel:g} m"
+                    " channel: the wave would have no room to form"
+                )
+
+    @staticmethod
+    def _absorber_length(case: Case) -> float:
+        from ..absorber import solitary_wavelength
+
+        wave = wave_of(case)
+        return case.flume.absorber_wavelengths * solitary_wavelength(wave.depth, wave.alpha)
+
+    def absorber(self, case: Case):
+        if case.flume.absorber_wavelengths <= 0:
+            return None
+        from ..absorber import Absorber, damping_rate
+
+        length, _ = _channel(case)
+        zone = self._absorber_length(case)
+        return Absorber(length - zone, length, damping_rate(wave_of(case).celerity, zone))
 
     def lattice_lengths(self, case: Case) -> dict[str, float]:
         return {"flume.depth": case.flume.depth}
