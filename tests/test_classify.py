@@ -16,6 +16,8 @@ import pytest
 
 from isphflume.geometry import hydrostatic_tank
 from isphflume.model import Flume, Physics
+from isphflume.particles import FLUID
+from isphflume.sph.freesurface import free_surface
 from isphflume.sph.neighbours import find_neighbours
 
 DX = 0.02
@@ -65,3 +67,46 @@ def test_a_still_tank_is_classified_alike_either_way():
         f = flume.fluid
         flagged[walls] = reg.surface & f
         assert np.array_equal(flagged[walls], f & (pa.z > pa.z[f].max() - 1e-9))
+
+
+# the tip of the run-up case's tongue at 10.14 s (a trace at dx = 0.02, before the
+# shoreline scan): pressed 0.15 dx into the bed, with these fluid neighbours (dx from it)
+TONGUE = [(-1.19, 0.26), (-1.20, -0.35), (-1.21, -0.38), (-1.30, 0.29), (-1.37, 0.41)]
+
+
+def _tongue_tip(shoreline: bool):
+    """A still tank's fluid beyond x = 0.5 m replaced by that tongue on the bed; returns
+    the tank, its flume, the tip's index and the step's classification."""
+    pa = hydrostatic_tank(1.0, 0.4, 0.2, DX)
+    f = pa.kind == FLUID
+    spare = np.flatnonzero(f & (pa.x > 0.5))
+    pa.x[spare] += 50.0  # out of every support
+    tip, rest = spare[0], spare[1 : 1 + len(TONGUE)]
+    pa.x[tip], pa.z[tip] = 0.7, pa.z[f].min() - 0.15 * DX
+    for k, (ddx, ddz) in zip(rest, TONGUE, strict=True):
+        pa.x[k], pa.z[k] = pa.x[tip] + ddx * DX, pa.z[tip] + ddz * DX
+    flume = Flume(pa, Physics(dx=DX, h=1.3 * DX, shoreline=shoreline))
+    nb = find_neighbours(pa.x, pa.z, flume.active, flume.physics.h)
+    return pa, flume, nb, tip, flume.classify(nb)
+
+
+def test_the_tip_of_a_tongue_on_the_bed_is_free_surface_with_the_shoreline_scan():
+    pa, flume, nb, tip, reg = _tongue_tip(shoreline=True)
+    # the bed fills half its support: div r of an interior particle, no candidate
+    assert pa.div_r[tip] > flume.physics.free_surface_threshold
+    plain = free_surface(pa.div_r, flume.fluid, 1.75, nb, flume.vol, True, None, 1.5)
+    assert not plain[tip]
+    # on the bed it is scanned whatever its div r: the cone up and ahead is empty
+    assert reg.surface[tip]
+
+
+def test_the_shoreline_scan_leaves_a_still_tanks_bed_interior():
+    # every bottom-row particle is scanned; with the wet bed blocking the cone as the
+    # fluid does, exactly the top row is free surface, as without the scan
+    pa = hydrostatic_tank(0.6, 0.4, 0.2, DX)
+    rng = np.random.default_rng(5)
+    f = pa.kind == FLUID
+    pa.x[f] += 0.05 * DX * rng.uniform(-1, 1, f.sum())  # normals that point anywhere
+    flume = Flume(pa, Physics(dx=DX, h=1.3 * DX, shoreline=True))
+    reg = flume.classify(find_neighbours(pa.x, pa.z, flume.active, flume.physics.h))
+    assert np.array_equal(reg.surface & f, f & (pa.z > pa.z[f].max() - 1e-9))

@@ -398,9 +398,15 @@ class Flume:
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.active, fluid, fills
         )
         grad_c = (gcx, gcz)
+        on_bed = None
+        if ph.shoreline:
+            # fluid on a bed (an upward-facing wet wall within its support): scanned
+            # whatever its div r (freesurface.free_surface)
+            bed = wet & (self.normal_z > 0.5)
+            on_bed = fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, bed) > 0)
         surface = free_surface(
             pa.div_r, fluid, ph.free_surface_threshold, nb, self.vol,
-            ph.free_surface_scan, grad_c, ph.free_surface_direct,
+            ph.free_surface_scan, grad_c, ph.free_surface_direct, on_bed, wet,
         )  # fmt: skip
         # a splash is a drop in the air: a particle on a wet wall (the shoreline's wedge,
         # one particle deep) is carried by the wall's pressure, so its wet wall neighbours

@@ -34,7 +34,7 @@ COS_CONE = np.sqrt(0.5)  # cos 45 degrees
 
 
 @njit(cache=True, parallel=True)
-def _scan(ptr, idx, xij, zij, gcx, gcz, fluid, candidate, cos_cone):
+def _scan(ptr, idx, xij, zij, gcx, gcz, blocks, candidate, cos_cone):
     n = ptr.size - 1
     out = np.zeros(n, dtype=np.bool_)
     for i in prange(n):
@@ -49,7 +49,7 @@ def _scan(ptr, idx, xij, zij, gcx, gcz, fluid, candidate, cos_cone):
         nz = -cz / g
         free = True
         for k in range(ptr[i], ptr[i + 1]):
-            if not fluid[idx[k]]:
+            if not blocks[idx[k]]:
                 continue
             # r_j - r_i = -r_ij: inside the cone when its projection on n is large
             proj = -(xij[k] * nx + zij[k] * nz)
@@ -69,6 +69,8 @@ def free_surface(
     scan: bool = True,
     grad_c: tuple[np.ndarray, np.ndarray] | None = None,
     direct: float = 0.0,
+    shore: np.ndarray | None = None,
+    wet: np.ndarray | None = None,
 ) -> np.ndarray:
     """Boolean flags of free-surface fluid particles (see the module docstring).
 
@@ -77,6 +79,16 @@ def free_surface(
 
     ``grad_c``: grad C from :func:`.operators.concentration_gradient`, if the caller has
     it already (the step computes it once for this and for shifting).
+
+    ``shore`` (with ``wet``, the wet walls; sph.shoreline): fluid particles on a bed,
+    candidates whatever their div r, scanned with the wet walls blocking the cone as the
+    fluid does.  On a bed the wall fills half the support, and the tip of a run-up tongue
+    (fluid behind it, the bed below, air ahead and above) has the div r of an interior
+    particle: measured 1.83 in the run-up case, where, interior, its row had no p = 0
+    within reach and a stretching tongue's suction (-5 kPa) pulled it to 1.5 m/s.  The
+    cone around its normal, up and ahead, holds neither fluid nor wall; the cone of a
+    particle on the bed under deeper water holds the one or the other whichever way
+    its normal points.
     """
     candidate = (div_r < threshold) & fluid
     if not scan:
@@ -84,4 +96,9 @@ def free_surface(
     if grad_c is None:
         grad_c = concentration_gradient(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, candidate)
     out = _scan(nb.ptr, nb.idx, nb.xij, nb.zij, grad_c[0], grad_c[1], fluid, candidate, COS_CONE)
+    if shore is not None:
+        beds = shore & ~candidate
+        out |= _scan(
+            nb.ptr, nb.idx, nb.xij, nb.zij, grad_c[0], grad_c[1], fluid | wet, beds, COS_CONE
+        )
     return out | ((div_r < direct) & fluid)
