@@ -51,6 +51,7 @@ import numpy as np
 from .geometry import stretched_half_layer, wall_normals
 from .particles import DUMMY, FLUID, WALL, Particles
 from .sph import consistent as cs
+from .sph import fused
 from .sph import operators as op
 from .sph.eq15 import eq15_gradient
 from .sph.freesurface import free_surface
@@ -474,29 +475,30 @@ class Flume:
         self._u_n, self._w_n = pa.u.copy(), pa.w.copy()
         fluid_nu = ph.nu_particle > 0 and not ph.particle_viscosity_walls
         end = ph.divergence_free_at == "end"
-        if (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
-                or fluid_nu or end):  # fmt: skip
-            # the fluid's own correction matrix: for nu_p here, the corrected divergence,
-            # the walls' velocity gradient and the step-end divergence below
-            reg.lfluid = cs.correction_matrix(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, f, f, FLUID_DET_MIN
-            )
-        if ph.wall_flow == "wall" or end:
-            # grad u^n over the fluid (corrected: exact for a linear field), at the
-            # midpoint: for the walls' rows and the step-end divergence (1/s)
-            reg.grad_u = self.fluid_velocity_gradient(nb, reg.lfluid, pa.u, pa.w)
+        want_lfluid = (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
+                       or fluid_nu or end)  # fmt: skip
         nu = ph.nu if ph.particle_viscosity_walls else ph.viscosity
-        ax, az = op.viscous_acceleration(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, pa.link,
-            nu, ph.eta2, f, self.skip_viscous,
+        # in one pass over the pairs (sph.fused, the same bits): the fluid's own
+        # correction matrix (for nu_p here, the corrected divergence, the walls' velocity
+        # gradient and the step-end divergence below); grad u^n over the fluid
+        # (corrected: exact for a linear field), at the midpoint, for the walls' rows and
+        # the step-end divergence (1/s); eq. 18's viscous acceleration; nu_p's consistent
+        # Laplacian; and the consistent gradient's correction matrices for the source
+        # stage (fluid, wet walls and their dummies)
+        sums = fused.predict_sums(
+            nb, self.vol, pa.u, pa.w, pa.link, f, self.skip_viscous, nu, ph.eta2,
+            FLUID_DET_MIN, include=~reg.dry if self.consistent else None, det_lmat=cs.DET_MIN,
+            lfluid=want_lfluid, grad=ph.wall_flow == "wall" or end, vlap=fluid_nu,
         )  # fmt: skip
+        if want_lfluid:
+            reg.lfluid = sums.lfluid
+        if sums.grad_u is not None:
+            reg.grad_u = sums.grad_u
+        if sums.lmat is not None:
+            reg.lmat = sums.lmat
+        ax, az = sums.visc
         if fluid_nu:
-            q = cs.laplacian_correction(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, ph.eta2, f, f, *reg.lfluid
-            )
-            lu, lw = cs.viscous_laplacian(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, ph.eta2, f, *q
-            )
+            lu, lw = sums.lap
             ax += ph.nu_particle * lu
             az += ph.nu_particle * lw
         us = pa.u + dt * ax
@@ -515,10 +517,11 @@ class Flume:
         walls' (g - a_wall) and the dummies' hydrostatic offsets."""
         pa, ph = self.particles, self.physics
         rho = ph.density
-        if self.consistent:
+        if self.consistent and reg.lmat is None:
             # the consistent gradient's correction matrices, over its neighbour set
             # (fluid, wet walls and their dummies: a dry wall's p = 0 is no extrapolation
             # of the fluid's), for the source here and the solve and gradient below
+            # (the predict stage's pass computes them)
             reg.lmat = cs.correction_matrix(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, ~reg.dry,
                 cs.DET_MIN,
@@ -529,13 +532,10 @@ class Flume:
             # the fluid neighbours (L from the fluid alone: the walls' flow enters
             # through their Neumann rows): exact for a linear u* on any support, 0 for
             # a uniform one (still water's dt g)
-            gux, _ = cs.corrected_gradient(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, us, f, f, *reg.lfluid
+            # (both corrected gradients' sums in one pass: sph.fused, the same bits)
+            div_us = fused.corrected_divergence(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, f, f, *reg.lfluid[:3]
             )
-            _, gwz = cs.corrected_gradient(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, ws, ws, f, f, *reg.lfluid
-            )
-            div_us = gux + gwz
         else:
             div_us = op.projection_source(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, self.fluid
