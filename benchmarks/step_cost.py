@@ -12,6 +12,13 @@ case's flume is built and stepped with the run's adaptive time step (eq. 20, as
 case's end time); the table is the same per-stage one, over all those steps (the
 first AMG build included, as in a run).
 
+``--kernels`` adds, for each row, where the time went below the stages: the wall time
+per step (ms, inclusive: a stage method includes the kernels it calls) and the calls a
+step of every Flume stage method, every public function of sph.operators,
+sph.consistent and sph.fused, the neighbour search's and the PPE assembly's numba
+passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
+microsecond a call: the row's own times are then a little higher.
+
 Besides the wall time a row gives the CPU time per particle-step (``cpu``: all threads
 together; with one thread the steadier number on a shared machine) and the memory per
 particle: ``B/p``, the growth of the process's peak resident set over its size before
@@ -35,6 +42,9 @@ steps have taken longer than --max-seconds (default 60 s; an unstable solve can 
 from __future__ import annotations
 
 import argparse
+import collections
+import contextlib
+import functools
 import json
 import math
 import resource
@@ -49,6 +59,69 @@ from isphflume.sph.ppe import PressureSolver
 DX = 0.01
 LAYERS = 3
 STAGES = ("neighbours", "operators", "ppe_assembly", "ppe_solve", "update")
+
+
+@contextlib.contextmanager
+def kernel_clock():
+    """Time every call of the step's stage methods and kernels (see --kernels) while
+    inside; yields the {name: [seconds, calls]} it fills.  Module attributes are
+    patched and restored (callers look them up at call time)."""
+    import isphflume.model as model
+    from isphflume.sph import consistent, fused, krylov, neighbours, operators, ppe
+
+    table = collections.defaultdict(lambda: [0.0, 0])
+    patched = []
+
+    def wrap(owner, name, label):
+        f = getattr(owner, name)
+
+        @functools.wraps(f)
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return f(*args, **kwargs)
+            finally:
+                entry = table[label]
+                entry[0] += time.perf_counter() - t0
+                entry[1] += 1
+
+        patched.append((owner, name, f))
+        setattr(owner, name, timed)
+
+    for mod in (operators, consistent, fused):
+        for name in getattr(mod, "__all__", ()) or dir(mod):
+            obj = getattr(mod, name, None)
+            mine = getattr(obj, "__module__", None) == mod.__name__
+            if mine and callable(obj) and not isinstance(obj, type) and not name.startswith("_"):
+                wrap(mod, name, f"{mod.__name__.rsplit('.', 1)[-1]}.{name}")
+    for name in ("find_neighbours", "assemble", "free_surface", "eq15_gradient"):
+        wrap(model, name, name)
+    for name in ("_bin", "_count", "_fill"):
+        wrap(neighbours, name, f"neighbours.{name}")
+    for name in ("_row_counts", "_fill"):
+        wrap(ppe, name, f"ppe.{name}")
+    wrap(ppe.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
+    for name in ("bicgstab", "cg", "residual", "dot", "matvec"):
+        wrap(krylov, name, f"krylov.{name}")
+    wrap(krylov.VCycle, "apply", "krylov.VCycle.apply")
+    wrap(krylov.CSR, "diagonal_inverse", "krylov.CSR.diagonal_inverse")
+    for name, obj in list(vars(model.Flume).items()):
+        if callable(obj) and not name.startswith("__") and name not in ("step",):
+            wrap(model.Flume, name, f"Flume.{name}")
+    try:
+        yield table
+    finally:
+        for owner, name, f in reversed(patched):
+            setattr(owner, name, f)
+
+
+def print_kernels(table, steps: int) -> None:
+    """The table of :func:`kernel_clock`, per step, slowest first."""
+    n = max(steps, 1)
+    print(f"{'':>10} {'ms/step':>10} {'calls/step':>10}  (inclusive wall time)")
+    for name, (sec, calls) in sorted(table.items(), key=lambda kv: -kv[1][0]):
+        if calls:
+            print(f"{'':>10} {1e3 * sec / n:>10.3f} {calls / n:>10.1f}  {name}")
 
 
 def _total(nd: int) -> int:
@@ -66,7 +139,7 @@ def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def run(size: int, steps: int, max_seconds: float = math.inf, warm: int = 0) -> dict:
+def run(size: int, steps: int, max_seconds: float = math.inf, warm: int = 0, kernels=None) -> dict:
     """``steps`` steps of the still tank of about ``size`` particles at a fixed dt, after
     ``warm`` untimed ones."""
     rss0 = _peak_rss()
@@ -77,10 +150,12 @@ def run(size: int, steps: int, max_seconds: float = math.inf, warm: int = 0) -> 
     dt = 0.1 * math.sqrt(h / physics.gravity)
     for _ in range(warm):
         flume.step(dt)
-    return _timed(flume, lambda: dt, lambda done: done < steps, max_seconds, rss0)
+    return _timed(flume, lambda: dt, lambda done: done < steps, max_seconds, rss0, kernels)
 
 
-def run_case(source: str, overrides: list[str], end: float | None, max_seconds: float) -> dict:
+def run_case(
+    source: str, overrides: list[str], end: float | None, max_seconds: float, kernels=None
+) -> dict:
     """The case's flume from t = 0 to ``end`` (s) with the run's adaptive time step."""
     from isphflume.config import load_case
     from isphflume.simulation import build
@@ -95,12 +170,19 @@ def run_case(source: str, overrides: list[str], end: float | None, max_seconds: 
     def dt() -> float:
         return min(flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max), end - flume.time)
 
-    return _timed(flume, dt, lambda done: flume.time < end - eps, max_seconds, rss0)
+    return _timed(flume, dt, lambda done: flume.time < end - eps, max_seconds, rss0, kernels)
 
 
-def _timed(flume, dt, more, max_seconds: float, rss0: int | None = None) -> dict:
+def _timed(flume, dt, more, max_seconds: float, rss0: int | None = None, kernels=None) -> dict:
     """Step ``flume`` by ``dt()`` while ``more(steps done)``; the row of the table (its
-    memory counted from the peak resident set ``rss0``, bytes, or from now)."""
+    memory counted from the peak resident set ``rss0``, bytes, or from now).  With
+    ``kernels`` (a list) the steps run under :func:`kernel_clock`, whose table is
+    appended to it."""
+    if kernels is not None:
+        with kernel_clock() as table:
+            row = _timed(flume, dt, more, max_seconds, rss0)
+        kernels.append(dict(table))
+        return row
     particles = flume.particles
     rss0 = _peak_rss() if rss0 is None else rss0
     row = {"particles": int(particles.n), "fluid": int(np.sum(flume.fluid)), "steps": 0}
@@ -143,6 +225,9 @@ def main(argv=None) -> None:
     ap.add_argument("--case", default=None, help="a built-in case or TOML file instead")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE, with --case")
     ap.add_argument("--end", type=float, default=None, help="with --case: end time, s")
+    ap.add_argument(
+        "--kernels", action="store_true", help="also each stage method's and kernel's time"
+    )
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",") if s]
 
@@ -153,14 +238,16 @@ def main(argv=None) -> None:
     head = ("particles", "neighb", "operat", "ppe_asm", "ppe_sol", "update", "total",
             "us/p-step", "cpu", "B/p", "ppe_it", "amg_builds", "steps")  # fmt: skip
     rows = []
+    kernels = [] if args.kernels else None
     if args.case is None:
         print("ms per step by stage; dt = 0.1 sqrt(h/g) fixed")
         runs = (
-            lambda size=size: run(size, args.steps, args.max_seconds, args.warm) for size in sizes
+            lambda size=size: run(size, args.steps, args.max_seconds, args.warm, kernels)
+            for size in sizes
         )
     else:
         print(f"ms per step by stage; {args.case} {' '.join(args.set)}, adaptive dt")
-        runs = [lambda: run_case(args.case, args.set, args.end, args.max_seconds)]
+        runs = [lambda: run_case(args.case, args.set, args.end, args.max_seconds, kernels)]
     print(" ".join(f"{c:>10}" for c in head))
     for go in runs:
         r = go()
@@ -174,6 +261,8 @@ def main(argv=None) -> None:
         print(" ".join(vals))
         if "error" in r:
             print(f"{'':>10} {r['error']}")
+        if kernels:
+            print_kernels(kernels[-1], r["steps"])
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(rows, fh, indent=2)

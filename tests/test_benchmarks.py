@@ -21,6 +21,7 @@ def _step_cost():
     [
         ["--sizes", "600", "--steps", "1", "--warm", "1"],
         ["--case", "solitary", "--set", "resolution.dx=0.05", "--end", "0.02"],
+        ["--sizes", "600", "--steps", "1", "--kernels"],
     ],
 )
 def test_step_cost_prints_its_table(argv, capsys, tmp_path, one_numba_thread):
@@ -31,3 +32,5 @@ def test_step_cost_prints_its_table(argv, capsys, tmp_path, one_numba_thread):
     (row,) = json.loads(rows.read_text())
     assert row["steps"] >= 1 and "error" not in row
     assert row["cpu_us_per_particle_step"] > 0 and row["bytes_per_particle"] >= 0
+    if "--kernels" in argv:
+        assert "fused.predict_sums" in out and "Flume.solve" in out
