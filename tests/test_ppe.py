@@ -260,3 +260,30 @@ def test_q_in_the_assembly_pass_is_the_separate_pass_bit_for_bit():
     for name in ("data", "indices", "indptr"):
         assert np.array_equal(getattr(a1, name), getattr(a2, name)), name
     assert np.array_equal(b1, b2)
+
+
+def test_the_assembled_diagonal_is_each_rows_first_slot(monkeypatch, one_numba_thread):
+    # the solitary flume's matrices (walls, dummies, extrapolated surface rows, a
+    # paddle): 1 / diagonal from the first slots is krylov's sum over the rows, bit for bit
+    import isphflume.model as model
+    from isphflume.config import load_case
+    from isphflume.simulation import build
+    from isphflume.sph import krylov
+    from isphflume.sph.ppe import assembled_diagonal_inverse
+
+    matrices = []
+
+    def keep(*args, **kwargs):
+        a, b = assemble(*args, **kwargs)
+        matrices.append(a)
+        return a, b
+
+    monkeypatch.setattr(model, "assemble", keep)
+    flume = build(load_case("solitary", ["resolution.dx=0.05"]))
+    for _ in range(3):
+        flume.step(2e-3)
+    assert len(matrices) == 3
+    for a in matrices:
+        assert (a.data[a.indptr[:-1]] > 0).all()
+        want = krylov.CSR.of(a).diagonal_inverse()
+        assert np.array_equal(assembled_diagonal_inverse(a), want)

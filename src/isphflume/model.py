@@ -57,7 +57,7 @@ from .sph.eq15 import eq15_gradient
 from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
-from .sph.ppe import PressureSolver, assemble
+from .sph.ppe import PressureSolver, assemble, assembled_diagonal_inverse
 from .sph.timestep import max_speed, time_step
 
 
@@ -629,7 +629,9 @@ class Flume:
             velocity_gradient=grad, wall_gap=gap, lmat=lmat, walls=reg.walls, edge=reg.edge,
         )  # fmt: skip
         clock.lap("ppe_assembly")
-        p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
+        p_act, info = self.solver.solve(
+            a, rhs, pa.p[self.active], dinv=assembled_diagonal_inverse(a)
+        )
         clock.lap("ppe_solve")
         p = np.zeros(pa.n)
         p[self.active] = p_act

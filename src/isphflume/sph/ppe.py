@@ -258,6 +258,9 @@ def assemble(
              (:func:`~.consistent.correction_matrix`): each fluid row then computes its
              q_i (:func:`~.consistent.laplacian_correction`'s, the same bits) in the pass
              that assembles it, instead of a pass of its own
+
+    Row r's first slot holds its diagonal (> 0); its other slots in column r, left by
+    merged duplicates, hold 0 (see :func:`assembled_diagonal_inverse`).
     """
     n = nb.ptr.size - 1
     if depth is None:
@@ -306,6 +309,17 @@ def assemble(
     a.has_sorted_indices = False
     a.has_canonical_format = False
     return a, rhs
+
+
+def assembled_diagonal_inverse(a: sp.csr_matrix) -> np.ndarray:
+    """1 / diagonal of a matrix from :func:`assemble`, read from each row's first slot:
+    what :func:`.krylov.diagonal_inverse` computes (the sum of the row's entries in
+    its own column, here that slot plus zeros: the same bits) without its pass over
+    every entry (1.7 ms a step at 40k particles)."""
+    d = a.data[a.indptr[:-1]]
+    out = np.zeros(d.size)
+    np.divide(1.0, d, out=out, where=d != 0.0)
+    return out
 
 
 class PPESolveError(RuntimeError):
@@ -396,8 +410,10 @@ class PressureSolver:
         return False
 
     def solve(
-        self, a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray
+        self, a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, dinv: np.ndarray | None = None
     ) -> tuple[np.ndarray, SolveInfo]:
+        """A x = b from x0; ``dinv``, 1 / diagonal of a, when the caller has it
+        (:func:`assembled_diagonal_inverse`), else computed here."""
         t0 = _time.perf_counter()
         x0 = np.asarray(x0, dtype=np.float64)
         if self.first_guess == "extrapolated":
@@ -409,7 +425,8 @@ class PressureSolver:
         if bnorm == 0.0:
             return np.zeros_like(b), SolveInfo(0, 0.0, 0.0, False)
         m = krylov.CSR.of(a)
-        dinv = m.diagonal_inverse()
+        if dinv is None:
+            dinv = m.diagonal_inverse()
         rebuilt = False
         total = 0  # iterations over every attempt
         if self.preconditioner == "amg":
