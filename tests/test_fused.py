@@ -50,7 +50,8 @@ def test_predict_sums_are_the_separate_passes(patch, det_fluid):
     nb, vol, u, w, link, fluid, skip, include = patch
     pairs = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol)
     got = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, det_fluid,
-                             include=include, det_lmat=cs.DET_MIN, grad=True, vlap=True)  # fmt: skip
+                             include=include, det_lmat=cs.DET_MIN, grad=True, vlap=True,
+                             marked=~fluid)  # fmt: skip
     lf = cs.correction_matrix(*pairs, fluid, fluid, det_fluid)
     _same(got.lfluid, lf)
     assert 0 < lf[3].sum() < fluid.sum()
@@ -61,12 +62,15 @@ def test_predict_sums_are_the_separate_passes(patch, det_fluid):
     _same(got.visc, op.viscous_acceleration(*pairs, u, w, link, NU, ETA2, fluid, skip))
     q = cs.laplacian_correction(*pairs, ETA2, fluid, fluid, *lf)
     _same(got.lap, cs.viscous_laplacian(*pairs, u, w, ETA2, fluid, *q))
+    near = fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, ~fluid) > 0)
+    np.testing.assert_array_equal(got.near, near)
+    assert 0 < near.sum() < fluid.sum()
 
 
 def test_predict_sums_without_the_optional_parts(patch):
     nb, vol, u, w, link, fluid, skip, _ = patch
     got = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, 0.2)
-    assert got.lfluid is got.grad_u is got.lmat is got.lap is None
+    assert got.lfluid is got.grad_u is got.lmat is got.lap is got.near is None
     pairs = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol)
     _same(got.visc, op.viscous_acceleration(*pairs, u, w, link, NU, ETA2, fluid, skip))
     only_l = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, 0.2, lfluid=True)

@@ -207,6 +207,8 @@ class Regions:
               gradient the walls' rows extrapolate with), set by the predict stage
     grad_u    (du/dx, du/dz, dw/dx, dw/dz) of u^n over the fluid with lfluid (1/s), set by
               the predict stage when the walls' rows or the step-end divergence read it
+    by_walls  fluid with a wall particle among its neighbours, set by the predict stage:
+              the only particles the shift's wall trim and the wall guard can move
     """
 
     surface: np.ndarray
@@ -226,6 +228,7 @@ class Regions:
     walls: np.ndarray | None = None
     shore: np.ndarray | None = None
     edge: np.ndarray | None = None
+    by_walls: np.ndarray | None = None
 
 
 @dataclass
@@ -489,7 +492,9 @@ class Flume:
             nb, self.vol, pa.u, pa.w, pa.link, f, self.skip_viscous, nu, ph.eta2,
             FLUID_DET_MIN, include=~reg.dry if self.consistent else None, det_lmat=cs.DET_MIN,
             lfluid=want_lfluid, grad=ph.wall_flow == "wall" or end, vlap=fluid_nu,
+            marked=pa.kind == WALL,
         )  # fmt: skip
+        reg.by_walls = sums.near
         if want_lfluid:
             reg.lfluid = sums.lfluid
         if sums.grad_u is not None:
@@ -745,9 +750,10 @@ class Flume:
             )
         if ph.wall_guard:
             # safeguard: no fluid particle closer than dx/2 to a wall line
+            # (over the fluid with a wall neighbour: the others have no wall to keep off)
             self.corrections["wall_putback"] += op.keep_off_walls(
                 nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z,
-                pa.kind, WALL, f, 0.5 * ph.dx, SHIFT_COUNTED * ph.dx,
+                pa.kind, WALL, self._by_walls(reg), 0.5 * ph.dx, SHIFT_COUNTED * ph.dx,
             )  # fmt: skip
             # last resort: no fluid particle within dx/4 of the box's sides and bed
             # (measured: at eps = 0.4 a corner particle slipped under the paddle, between
@@ -781,7 +787,7 @@ class Flume:
         if not self.consistent:
             return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
         if not ph.surface_shift:
-            return self._off_walls(nb, sx, sz)
+            return self._off_walls(nb, sx, sz, reg)
         band &= self.fluid
         mx, mz, _ = op.shepard_average(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
@@ -808,9 +814,17 @@ class Flume:
             edge = band & reg.shore
             sx = np.where(edge, 0.0, sx)
             sz = np.where(edge, 0.0, sz)
-        return self._off_walls(nb, sx, sz)
+        return self._off_walls(nb, sx, sz, reg)
 
-    def _off_walls(self, nb, sx, sz):
+    def _by_walls(self, reg: Regions | None):
+        """The fluid with a wall particle among its neighbours (reg.by_walls), or, not
+        known, all the fluid: the wall guard and the shift's wall trim skip the others,
+        which have no wall to act on (the same result, without their pair loops)."""
+        if reg is None or reg.by_walls is None:
+            return self.fluid
+        return reg.by_walls
+
+    def _off_walls(self, nb, sx, sz, reg: Regions | None = None):
         """The shift less its part towards the nearest wall particle for a particle it
         would carry nearer than SHIFT_WALL_GAP dx to it: the fluid missing beyond a wall
         line is no disorder (a dry wall above the water is left out of grad C, and the
@@ -818,7 +832,7 @@ class Flume:
         pa = self.particles
         sx, sz, _ = op.shift_off_walls(
             nb.ptr, nb.idx, pa.x, pa.z, sx, sz, self.normal_x, self.normal_z, pa.kind,
-            WALL, self.fluid, SHIFT_WALL_GAP * self.physics.dx,
+            WALL, self._by_walls(reg), SHIFT_WALL_GAP * self.physics.dx,
         )  # fmt: skip
         return sx, sz
 

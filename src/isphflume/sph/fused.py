@@ -46,8 +46,9 @@ def _inverse(sxx, sxz, szz, det_min, lxx, lxz, lzz, ok, i):
 
 @njit(cache=True, parallel=True)
 def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include, nu, eta2,
-                  det_fluid, det_lmat, want_lfluid, want_grad, want_lmat, want_vlap,
-                  fxx, fxz, fzz, fok, gux, guz, gwx, gwz, mxx, mxz, mzz, mok, ax, az, lu, lw):  # fmt: skip
+                  det_fluid, det_lmat, want_lfluid, want_grad, want_lmat, want_vlap, marked,
+                  fxx, fxz, fzz, fok, gux, guz, gwx, gwz, mxx, mxz, mzz, mok, ax, az, lu, lw,
+                  near):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         if not fluid[i]:
@@ -63,8 +64,10 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
         bzz = 0.0
         sx = 0.0
         sz = 0.0
+        has = False
         for k in range(k0, k1):
             jj = idx[k]
+            has |= marked[jj]
             if want_lfluid and fluid[jj]:
                 c = -vol[jj] * fij[k]
                 axx += c * xij[k] * xij[k]
@@ -84,6 +87,7 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
                 sz += c * zij[k]
         ax[i] = sx
         az[i] = sz
+        near[i] = has
         if want_lfluid:
             _inverse(axx, axz, azz, det_fluid, fxx, fxz, fzz, fok, i)
         if want_lmat:
@@ -140,7 +144,7 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
 
 
 def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=None,
-                 det_lmat=0.0, lfluid=False, grad=False, vlap=False):  # fmt: skip
+                 det_lmat=0.0, lfluid=False, grad=False, vlap=False, marked=None):  # fmt: skip
     """The predict stage's pair sums in one pass, on the ``fluid`` particles (which are
     the mask and, but for eq. 18, the neighbour set):
 
@@ -152,6 +156,9 @@ def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=
     visc    (ax, az), operators.viscous_acceleration with nu, eta2 and ``skip``
     lap     (lap u, lap w), consistent.viscous_laplacian with the laplacian_correction
             of lfluid over the fluid, with ``vlap``; else None
+    near    fluid particles with a neighbour in ``marked`` (the wall particles: those
+            the wall guard and the shift's wall trim can act on), with ``marked``; else
+            None
     """
     n = nb.ptr.size - 1
     want_lfluid = bool(lfluid or grad or vlap)
@@ -166,15 +173,18 @@ def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=
     ax, az = np.zeros(n), np.zeros(n)
     lu, lw = (np.zeros(n), np.zeros(n)) if vlap else (np.zeros(0), np.zeros(0))
     inc = include if want_lmat else fluid
+    near = np.zeros(n, dtype=np.bool_)
+    mark = np.zeros(n, dtype=np.bool_) if marked is None else marked
     _predict_sums(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, u, w, link, fluid, skip, inc,
                   float(nu), float(eta2), float(det_fluid), float(det_lmat), want_lfluid, grad,
-                  want_lmat, vlap, *lf, *gu, *lm, ax, az, lu, lw)  # fmt: skip
+                  want_lmat, vlap, mark, *lf, *gu, *lm, ax, az, lu, lw, near)  # fmt: skip
     return SimpleNamespace(
         lfluid=lf if want_lfluid else None,
         grad_u=gu if grad else None,
         lmat=lm if want_lmat else None,
         visc=(ax, az),
         lap=(lu, lw) if vlap else None,
+        near=near if marked is not None else None,
     )
 
 
