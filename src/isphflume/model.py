@@ -202,7 +202,7 @@ class Regions:
     edge      the shore's extrapolated surface rows (out of the walls' no-penetration term)
     grad_c    grad C over every neighbour (1/m), for the surface scan and shifting
     lmat      the consistent gradient's correction matrices (fluid, wet walls and their
-              dummies), set by the source stage
+              dummies), set by the predict stage (its pass over the pairs)
     lfluid    the same over the fluid alone (the corrected divergence, and the velocity
               gradient the walls' rows extrapolate with), set by the predict stage
     grad_u    (du/dx, du/dz, dw/dx, dw/dz) of u^n over the fluid with lfluid (1/s), set by
