@@ -55,7 +55,9 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
             continue
         k0 = ptr[i]
         k1 = ptr[i + 1]
-        # M over the fluid, M over ``include``, eq. 18's sum
+        # one loop for every sum that needs nothing of i's but its pairs: M over the
+        # fluid and over ``include``, eq. 18's sum, grad u^n's and grad w^n's sums over
+        # the fluid (L_i applies after the loop) and b_i of the Laplacian's correction
         axx = 0.0
         axz = 0.0
         azz = 0.0
@@ -64,15 +66,34 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
         bzz = 0.0
         sx = 0.0
         sz = 0.0
+        sux = 0.0
+        suz = 0.0
+        swx = 0.0
+        swz = 0.0
+        bx = 0.0
+        bz = 0.0
         has = False
         for k in range(k0, k1):
             jj = idx[k]
             has |= marked[jj]
-            if want_lfluid and fluid[jj]:
-                c = -vol[jj] * fij[k]
-                axx += c * xij[k] * xij[k]
-                axz += c * xij[k] * zij[k]
-                azz += c * zij[k] * zij[k]
+            if fluid[jj]:
+                if want_lfluid:
+                    c = -vol[jj] * fij[k]
+                    axx += c * xij[k] * xij[k]
+                    axz += c * xij[k] * zij[k]
+                    azz += c * zij[k] * zij[k]
+                if want_grad:
+                    cu = vol[jj] * (u[jj] - u[i]) * fij[k]
+                    sux += cu * xij[k]
+                    suz += cu * zij[k]
+                    cw = vol[jj] * (w[jj] - w[i]) * fij[k]
+                    swx += cw * xij[k]
+                    swz += cw * zij[k]
+                if want_vlap:
+                    r2 = xij[k] * xij[k] + zij[k] * zij[k]
+                    c = -2.0 * vol[jj] * r2 * fij[k] / (r2 + eta2)
+                    bx -= c * xij[k]  # r_ji = -r_ij
+                    bz -= c * zij[k]
             if want_lmat and include[jj]:
                 c = -vol[jj] * fij[k]
                 bxx += c * xij[k] * xij[k]
@@ -92,31 +113,6 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
             _inverse(axx, axz, azz, det_fluid, fxx, fxz, fzz, fok, i)
         if want_lmat:
             _inverse(bxx, bxz, bzz, det_lmat, mxx, mxz, mzz, mok, i)
-        if not (want_grad or want_vlap):
-            continue
-        # grad u^n, grad w^n corrected with L_i; b_i of the Laplacian's correction
-        sux = 0.0
-        suz = 0.0
-        swx = 0.0
-        swz = 0.0
-        bx = 0.0
-        bz = 0.0
-        for k in range(k0, k1):
-            j = idx[k]
-            if not fluid[j]:
-                continue
-            if want_grad:
-                cu = vol[j] * (u[j] - u[i]) * fij[k]
-                sux += cu * xij[k]
-                suz += cu * zij[k]
-                cw = vol[j] * (w[j] - w[i]) * fij[k]
-                swx += cw * xij[k]
-                swz += cw * zij[k]
-            if want_vlap:
-                r2 = xij[k] * xij[k] + zij[k] * zij[k]
-                c = -2.0 * vol[j] * r2 * fij[k] / (r2 + eta2)
-                bx -= c * xij[k]  # r_ji = -r_ij
-                bz -= c * zij[k]
         if want_grad:
             gux[i] = fxx[i] * sux + fxz[i] * suz
             guz[i] = fxz[i] * sux + fzz[i] * suz
