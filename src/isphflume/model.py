@@ -52,12 +52,13 @@ from .absorber import Absorber
 from .geometry import stretched_half_layer, wall_normals
 from .particles import DUMMY, FLUID, WALL, Particles
 from .sph import consistent as cs
+from .sph import fused
 from .sph import operators as op
 from .sph.eq15 import eq15_gradient
 from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
-from .sph.ppe import PressureSolver, assemble
+from .sph.ppe import PressureSolver, assemble, assembled_diagonal_inverse
 from .sph.timestep import max_speed, time_step
 
 
@@ -204,11 +205,13 @@ class Regions:
     edge      the shore's extrapolated surface rows (out of the walls' no-penetration term)
     grad_c    grad C over every neighbour (1/m), for the surface scan and shifting
     lmat      the consistent gradient's correction matrices (fluid, wet walls and their
-              dummies), set by the source stage
+              dummies), set by the predict stage (its pass over the pairs)
     lfluid    the same over the fluid alone (the corrected divergence, and the velocity
               gradient the walls' rows extrapolate with), set by the predict stage
     grad_u    (du/dx, du/dz, dw/dx, dw/dz) of u^n over the fluid with lfluid (1/s), set by
               the predict stage when the walls' rows or the step-end divergence read it
+    by_walls  fluid with a wall particle among its neighbours, set by the predict stage:
+              the only particles the shift's wall trim and the wall guard can move
     """
 
     surface: np.ndarray
@@ -228,6 +231,7 @@ class Regions:
     walls: np.ndarray | None = None
     shore: np.ndarray | None = None
     edge: np.ndarray | None = None
+    by_walls: np.ndarray | None = None
 
 
 @dataclass
@@ -494,29 +498,32 @@ class Flume:
         self._u_n, self._w_n = pa.u.copy(), pa.w.copy()
         fluid_nu = ph.nu_particle > 0 and not ph.particle_viscosity_walls
         end = ph.divergence_free_at == "end"
-        if (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
-                or fluid_nu or end):  # fmt: skip
-            # the fluid's own correction matrix: for nu_p here, the corrected divergence,
-            # the walls' velocity gradient and the step-end divergence below
-            reg.lfluid = cs.correction_matrix(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, f, f, FLUID_DET_MIN
-            )
-        if ph.wall_flow == "wall" or end:
-            # grad u^n over the fluid (corrected: exact for a linear field), at the
-            # midpoint: for the walls' rows and the step-end divergence (1/s)
-            reg.grad_u = self.fluid_velocity_gradient(nb, reg.lfluid, pa.u, pa.w)
+        want_lfluid = (ph.wall_flow == "wall" or (self.consistent and ph.divergence == "corrected")
+                       or fluid_nu or end)  # fmt: skip
         nu = ph.nu if ph.particle_viscosity_walls else ph.viscosity
-        ax, az = op.viscous_acceleration(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, pa.link,
-            nu, ph.eta2, f, self.skip_viscous,
+        # in one pass over the pairs (sph.fused, the same bits): the fluid's own
+        # correction matrix (for nu_p here, the corrected divergence, the walls' velocity
+        # gradient and the step-end divergence below); grad u^n over the fluid
+        # (corrected: exact for a linear field), at the midpoint, for the walls' rows and
+        # the step-end divergence (1/s); eq. 18's viscous acceleration; nu_p's consistent
+        # Laplacian; and the consistent gradient's correction matrices for the source
+        # stage (fluid, wet walls and their dummies)
+        sums = fused.predict_sums(
+            nb, self.vol, pa.u, pa.w, pa.link, f, self.skip_viscous, nu, ph.eta2,
+            FLUID_DET_MIN, include=~reg.dry if self.consistent else None, det_lmat=cs.DET_MIN,
+            lfluid=want_lfluid, grad=ph.wall_flow == "wall" or end, vlap=fluid_nu,
+            marked=pa.kind == WALL,
         )  # fmt: skip
+        reg.by_walls = sums.near
+        if want_lfluid:
+            reg.lfluid = sums.lfluid
+        if sums.grad_u is not None:
+            reg.grad_u = sums.grad_u
+        if sums.lmat is not None:
+            reg.lmat = sums.lmat
+        ax, az = sums.visc
         if fluid_nu:
-            q = cs.laplacian_correction(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, ph.eta2, f, f, *reg.lfluid
-            )
-            lu, lw = cs.viscous_laplacian(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, pa.u, pa.w, ph.eta2, f, *q
-            )
+            lu, lw = sums.lap
             ax += ph.nu_particle * lu
             az += ph.nu_particle * lw
         us = pa.u + dt * ax
@@ -535,10 +542,11 @@ class Flume:
         walls' (g - a_wall) and the dummies' hydrostatic offsets."""
         pa, ph = self.particles, self.physics
         rho = ph.density
-        if self.consistent:
+        if self.consistent and reg.lmat is None:
             # the consistent gradient's correction matrices, over its neighbour set
             # (fluid, wet walls and their dummies: a dry wall's p = 0 is no extrapolation
             # of the fluid's), for the source here and the solve and gradient below
+            # (the predict stage's pass computes them)
             reg.lmat = cs.correction_matrix(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, self.fluid, ~reg.dry,
                 cs.DET_MIN,
@@ -549,13 +557,10 @@ class Flume:
             # the fluid neighbours (L from the fluid alone: the walls' flow enters
             # through their Neumann rows): exact for a linear u* on any support, 0 for
             # a uniform one (still water's dt g)
-            gux, _ = cs.corrected_gradient(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, us, f, f, *reg.lfluid
+            # (both corrected gradients' sums in one pass: sph.fused, the same bits)
+            div_us = fused.corrected_divergence(
+                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, f, f, *reg.lfluid[:3]
             )
-            _, gwz = cs.corrected_gradient(
-                nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, ws, ws, f, f, *reg.lfluid
-            )
-            div_us = gux + gwz
         else:
             div_us = op.projection_source(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, us, ws, self.fluid
@@ -649,7 +654,9 @@ class Flume:
             velocity_gradient=grad, wall_gap=gap, lmat=lmat, walls=reg.walls, edge=reg.edge,
         )  # fmt: skip
         clock.lap("ppe_assembly")
-        p_act, info = self.solver.solve(a, rhs, pa.p[self.active])
+        p_act, info = self.solver.solve(
+            a, rhs, pa.p[self.active], dinv=assembled_diagonal_inverse(a)
+        )
         clock.lap("ppe_solve")
         p = np.zeros(pa.n)
         p[self.active] = p_act
@@ -763,9 +770,10 @@ class Flume:
             )
         if ph.wall_guard:
             # safeguard: no fluid particle closer than dx/2 to a wall line
+            # (over the fluid with a wall neighbour: the others have no wall to keep off)
             self.corrections["wall_putback"] += op.keep_off_walls(
                 nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, self.normal_x, self.normal_z,
-                pa.kind, WALL, f, 0.5 * ph.dx, SHIFT_COUNTED * ph.dx,
+                pa.kind, WALL, self._by_walls(reg), 0.5 * ph.dx, SHIFT_COUNTED * ph.dx,
             )  # fmt: skip
             # last resort: no fluid particle within dx/4 of the box's sides and bed
             # (measured: at eps = 0.4 a corner particle slipped under the paddle, between
@@ -799,7 +807,7 @@ class Flume:
         if not self.consistent:
             return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
         if not ph.surface_shift:
-            return self._off_walls(nb, sx, sz)
+            return self._off_walls(nb, sx, sz, reg)
         band &= self.fluid
         mx, mz, _ = op.shepard_average(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
@@ -826,9 +834,17 @@ class Flume:
             edge = band & reg.shore
             sx = np.where(edge, 0.0, sx)
             sz = np.where(edge, 0.0, sz)
-        return self._off_walls(nb, sx, sz)
+        return self._off_walls(nb, sx, sz, reg)
 
-    def _off_walls(self, nb, sx, sz):
+    def _by_walls(self, reg: Regions | None):
+        """The fluid with a wall particle among its neighbours (reg.by_walls), or, not
+        known, all the fluid: the wall guard and the shift's wall trim skip the others,
+        which have no wall to act on (the same result, without their pair loops)."""
+        if reg is None or reg.by_walls is None:
+            return self.fluid
+        return reg.by_walls
+
+    def _off_walls(self, nb, sx, sz, reg: Regions | None = None):
         """The shift less its part towards the nearest wall particle for a particle it
         would carry nearer than SHIFT_WALL_GAP dx to it: the fluid missing beyond a wall
         line is no disorder (a dry wall above the water is left out of grad C, and the
@@ -836,7 +852,7 @@ class Flume:
         pa = self.particles
         sx, sz, _ = op.shift_off_walls(
             nb.ptr, nb.idx, pa.x, pa.z, sx, sz, self.normal_x, self.normal_z, pa.kind,
-            WALL, self.fluid, SHIFT_WALL_GAP * self.physics.dx,
+            WALL, self._by_walls(reg), SHIFT_WALL_GAP * self.physics.dx,
         )  # fmt: skip
         return sx, sz
 
