@@ -121,6 +121,8 @@ class SuiteResult:
     rows: list[CheckResult] = field(default_factory=list)
     started: str = ""
     wall_seconds: float = 0.0
+    # the code's commit when the suite started (the tree may move on while it runs)
+    commit: str = ""
 
     @property
     def passed(self) -> bool:
@@ -572,7 +574,9 @@ def run_suite(
 
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    result = SuiteResult(level, folder, started=datetime.now().isoformat(timespec="seconds"))
+    result = SuiteResult(
+        level, folder, started=datetime.now().isoformat(timespec="seconds"), commit=_commit()
+    )
     wall0 = _time.perf_counter()
     for study in studies:
         sub = folder / _folder_name(study.name)
@@ -629,7 +633,7 @@ def as_dict(result: SuiteResult) -> dict[str, Any]:
     return {
         "level": result.level,
         "isphflume": __version__,
-        "commit": _commit(),
+        "commit": result.commit or _commit(),
         "started": result.started,
         "machine": f"{platform.node()} ({platform.machine()}, {os.cpu_count()} cores)",
         "python": platform.python_version(),
@@ -674,7 +678,7 @@ def markdown(result: SuiteResult) -> str:
     lines = [
         f"# isphflume validation ({result.level})",
         "",
-        f"isphflume {__version__}, commit {_commit()}, {result.started};"
+        f"isphflume {__version__}, commit {result.commit or _commit()}, {result.started};"
         f" {platform.node()} ({platform.machine()}, {os.cpu_count()} cores), Python"
         f" {platform.python_version()}; {result.wall_seconds:.0f} s in all.",
         "",
