@@ -404,7 +404,7 @@ FULL: tuple[Study, ...] = (
                 "difference",
                 0.0,
                 5e-3,
-                "measured 0.3 mm/s at 20 s (validation/still_flume.py); band: issue 12's 5 mm/s",
+                "measured 0.02 mm/s over 20 s (validate --full at 637e9a7); band: issue 12's 5 mm/s",
             ),
         ),  # fmt: skip
         "the long still tank of validation/still_flume.py (6250 fluid particles)",
