@@ -352,8 +352,9 @@ QUICK: tuple[Study, ...] = (
                 "percent",
                 -3.12,
                 -0.12,
-                "measured -1.62 % (-0.5 % of H since formation; -3.29 % before the step-end"
-                " divergence, and before that the crest grew to +1.25 %); band +-1.5 %",
+                "measured -1.62 % (-1.69 % with the fitted gradient, 36731e0; -0.5 % of H"
+                " since formation; -3.29 % before the step-end divergence, and before that"
+                " the crest grew to +1.25 %); band +-1.5 %",
             ),
             Check(
                 "profile RMS error at t = 3 s",
