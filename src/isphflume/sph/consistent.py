@@ -130,8 +130,8 @@ def fitted_gradient(ptr, idx, xij, zij, fij, vol, a, ad, mask, include, lxx, lxz
     surface truncates, gC (which points into the fluid) is not 0 and the corrected
     gradient reads a peak of p_i as the slope -(p_i - p_j) L gC: the peak pushes its
     particle into its neighbours, which compresses its support and raises the peak the
-    next step (the particle-scale instability of the near-surface band).  On a full, symmetric support
-    gC = 0 and the two agree.
+    next step (the particle-scale instability of the near-surface band).  On a full,
+    symmetric support gC = 0 and the two agree.
 
     Only on particles in ``fit``: elsewhere, where L is no inverse (``ok`` False) and
     where the fit is not determined (FIT_MIN), c = a_i, the corrected gradient.  A
