@@ -62,8 +62,8 @@ class Absorber:
 
     def rate(self, x: np.ndarray) -> np.ndarray:
         """sigma(x) = sigma_max s^2 inside the zone, 0 outside (1/s)."""
-        s = np.clip((x - self.x_start) / (self.x_end - self.x_start), 0.0, None)
-        return np.where(x >= self.x_start, self.sigma_max * np.minimum(s, 1.0) ** 2, 0.0)
+        s = np.clip((x - self.x_start) / (self.x_end - self.x_start), 0.0, 1.0)
+        return self.sigma_max * s**2
 
     def damp(self, x, u, w, fluid, dt: float) -> int:
         """u, w <- u, w exp(-dt sigma(x)) on the fluid in the zone (in place); returns how
