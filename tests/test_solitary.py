@@ -85,6 +85,18 @@ def test_the_crest_reading_of_the_exact_wave(summary):
     assert -1.5 < p["height_at_formation_error_reading_percent"] < 0.5
 
 
+def test_the_velocity_under_the_crest_is_the_exact_waves(summary):
+    # u over the depth at x = 2 m against the exact wave (theory.exact.ConformalMap) at the
+    # measured crest: measured 0.0096 of u_max here (0.0046 at dx = 0.008), against
+    # Grimshaw's series 0.027, which is itself 0.03 off the exact wave at eps = 0.3.  A
+    # flume whose column did not carry the exact wave's u within 2 % of u_max fails, as does
+    # an exact flow no nearer the flume than Grimshaw's
+    v = summary["measured"]["velocity_profile_error"]["2"]
+    assert v["u_exact"] < 0.02
+    assert v["u_exact"] < 0.5 * v["u"]
+    assert v["w_exact"] < 0.03
+
+
 def test_the_scheme_creates_no_energy(summary):
     # E - W, the fluid's energy less the paddle's work: measured +1.87 % of W at 3 s with
     # the force coefficient 0.25 (+1.71 % with 0.1; +0.48 % with the midpoint projection,
@@ -154,3 +166,32 @@ def test_the_column_carries_the_flux_of_a_permanent_wave(summary):
     profile = summary["measured"]["velocity_profile_error"]["2"]
     assert abs(profile["flux"]) < 0.01
     assert profile["flux_theory"] < -0.015
+
+
+def test_the_crest_near_the_end_wall_is_judged_against_a_lossless_reflection():
+    # a crest track that rises as the exact wave plus its mirror image reads (the crest fit
+    # on eta(x) + eta(2 L - x)) keeps its height against a lossless reflection, although it
+    # rises 2 % against a wave without a wall; a crest that keeps its height regardless
+    # departs from the lossless reading by the reflection's rise
+    from isphflume.diagnostics.solitary_probe import WALL_MARGIN, SolitaryProbe
+
+    case = load_case("solitary", ["resolution.dx=0.02"])
+    probe = SolitaryProbe(case, build(case))
+    free = probe._exact_reading()
+    near_wall = probe._exact_reading(probe.length - 0.57, image=True)
+    far = probe._exact_reading(probe.length - 6.0, image=True)
+    assert far == pytest.approx(free, abs=2e-4)
+    assert 1.015 < near_wall / free < 1.03  # the paper's case: +2.2 % at 0.57 m
+    t = np.arange(probe.flume.paddle.duration, 8.0, 0.05)
+    x = 2.0 + 1.59 * (t - t[0])
+    keep = x < probe.length - WALL_MARGIN + 0.2
+    t, x = t[keep], x[keep]
+    rising = [0.059 * (probe._exact_reading(xi, image=True) / free) for xi in x]
+    probe.rows = [[ti, 0.1, xi, hi] for ti, xi, hi in zip(t, x, rising, strict=True)]
+    p = probe.summary()["measured"]["propagation"]
+    assert p["height_departure_max_percent"] > 1.5
+    assert p["height_departure_max_lossless_percent"] < 0.05  # the bins' lattice: 0.02 %
+    probe.rows = [[ti, 0.1, xi, 0.059] for ti, xi in zip(t, x, strict=True)]
+    p = probe.summary()["measured"]["propagation"]
+    assert p["height_departure_max_percent"] < 1e-9
+    assert p["height_departure_max_lossless_percent"] > 1.0

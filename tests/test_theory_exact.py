@@ -77,3 +77,55 @@ def test_a_case_can_drive_its_paddle_with_the_exact_wave():
 def test_the_exact_paddle_refuses_waves_it_cannot_compute():
     with pytest.raises(ValueError, match="wave.paddle"):
         load_case("solitary", ["wave.paddle=exact", "wave.epsilon=0.77"])
+
+
+# --- the exact wave's flow (theory.exact.ConformalMap)
+
+
+def test_the_surface_speed_under_the_crest_is_bernoullis(wave):
+    # in the wave's frame the surface is a streamline at the atmosphere's pressure and the
+    # crest a stagnation-free point of speed c - u: (c - u)^2 = c^2 - 2 g H
+    u_top = float(wave.u(0.0, wave.depth + wave.height))
+    c = wave.celerity
+    assert u_top == pytest.approx(c - np.sqrt(c * c - 2.0 * 9.81 * wave.height), rel=1e-9)
+    assert abs(float(wave.w(0.0, 0.5 * wave.depth))) < 1e-12  # symmetric: w = 0 under it
+
+
+@pytest.mark.parametrize("x", [0.0, 0.15, -0.4])
+def test_the_column_carries_the_flux_c_eta(wave, x):
+    # mass conservation in the frame of a wave of permanent form: int_0^{h+eta} u dz = c eta
+    eta = float(wave.eta(x))
+    z = np.linspace(0.0, wave.depth + eta, 2001)
+    flux = np.trapezoid(wave.u(x, z), z)
+    assert flux == pytest.approx(wave.celerity * eta, rel=1e-5)
+
+
+def test_the_flow_is_at_rest_far_from_the_crest_and_moves_with_it(wave):
+    z = np.linspace(0.01, 0.19, 7)
+    assert np.max(np.abs(wave.u(6.0, z))) < 1e-6  # 30 depths out: eta/H ~ 1e-12
+    np.testing.assert_allclose(wave.u(1.3, z, t=0.5, x0=0.5), wave.u(1.3 - 0.5 - wave.celerity * 0.5, z))
+
+
+def test_a_point_above_the_surface_takes_the_surface_velocity(wave):
+    x = 0.1
+    top = wave.depth + float(wave.eta(x))
+    u_hi, w_hi = float(wave.u(x, top + 0.004)), float(wave.w(x, top + 0.004))
+    assert float(wave.u(x, top + 0.001)) == u_hi and float(wave.w(x, top + 0.001)) == w_hi
+    assert float(wave.u(x, top)) == pytest.approx(u_hi, rel=1e-5)  # the spline's top
+    # and w on the surface is its kinematic value, w = (u - c) d eta/dx
+    w_kinematic = (u_hi - wave.celerity) * float(wave.eta_slope(x))
+    assert w_hi == pytest.approx(w_kinematic, rel=1e-6)
+
+
+def test_grimshaws_velocity_approaches_the_exact_one_as_eps_falls():
+    # the third-order series errs by O(eps^4) relative to u ~ eps: its RMS error over the
+    # column under the crest, / max u, falls by about (0.3/0.1)^3 = 27 from eps 0.3 to 0.1
+    errors = []
+    for eps in (0.1, 0.3):
+        exact, grimshaw = ExactSolitaryWave(0.2, eps), SolitaryWave(depth=0.2, epsilon=eps)
+        z = np.linspace(0.005, 0.2 + exact.height, 40)
+        ue, ug = exact.u(0.0, z), grimshaw.u(0.0, z)
+        errors.append(np.sqrt(np.mean((ug - ue) ** 2)) / np.max(np.abs(ue)))
+    assert errors[0] < 0.002
+    assert 0.02 < errors[1] < 0.05  # 0.032: the floor the 0.03 target sat on
+    assert errors[1] / errors[0] > 15.0

@@ -215,6 +215,13 @@ def _profile_at(t: str):
     return value
 
 
+def _u_error_exact_at(x: str):
+    def value(s):
+        return _m(s, "measured", "velocity_profile_error", x, "u_exact"), 0.0
+
+    return value
+
+
 def _volume(s):
     return _m(s, "budget", "volume_change_percent"), 0.0
 
@@ -511,6 +518,17 @@ FULL: tuple[Study, ...] = (
                 0.0,
                 0.02,
                 "README: 0.0100 H (0.0098 H before); band 0.02 H (the issue's target)",
+            ),
+            Check(
+                "u error at x = 2 m against the exact wave",
+                _u_error_exact_at("2"),
+                "u_max",
+                EXACT + " velocity",
+                "difference",
+                0.0,
+                0.03,
+                "measured 0.0046 (c826bde's profile read back; 0.031 against Grimshaw,"
+                " whose own u is 0.033 off the exact wave's); band: issue 12's 0.03",
             ),
         ),  # fmt: skip
         "h = 0.2 m, eps = 0.3, dx = 0.008 m (25 particles over h), 10 s, 36 682 particles",

@@ -286,7 +286,9 @@ def velocity_profile_error(
     """Velocity-profile errors (err_u, err_w), both divided by max |u_theory| (dimensionless).
 
     Method: u_theory = wave.u(x_station, z, t, x0), w_theory = wave.w(x_station, z, t, x0)
-    (crest at x0 + C t, solitary.py semantics) at the particles' heights z (m);
+    (crest at x0 + C t, solitary.py semantics; ``wave`` Grimshaw's
+    :class:`~isphflume.theory.solitary.SolitaryWave` or the exact
+    :class:`~isphflume.theory.exact.ExactSolitaryWave`) at the particles' heights z (m);
     err_u = RMS(u - u_theory) / max|u_theory|, err_w = RMS(w - w_theory) / max|u_theory|,
     over the column. Both use the horizontal scale because w vanishes under the crest.
     (NaN, NaN) for an empty column or where u_theory is zero throughout.

@@ -43,7 +43,7 @@ class SolitaryProbe(Probe):
     displacement.  At each ``measure.snapshot_times`` the profile against the Grimshaw
     profile aligned at the measured crest; u and w over the depth at each profile station
     when the measured crest reaches it (not before ``measure.profile_time``), against
-    theory at the measured crest position.
+    theory (Grimshaw's, and the exact wave's) at the measured crest position.
     """
 
     def __init__(self, case: Case, flume: Flume) -> None:
@@ -138,7 +138,8 @@ class SolitaryProbe(Probe):
 
     def _profiles(self, t: float, xc: float) -> None:
         """u, w over the depth at each station once the measured crest ``xc`` (m) has
-        reached it (and not before ``measure.profile_time``), against Grimshaw there."""
+        reached it (and not before ``measure.profile_time``), against Grimshaw and the
+        exact wave there."""
         if t < self.case.measure.profile_time - 1e-9:
             return
         todo = [xs for xs in self.case.measure.profile_stations if f"{xs:g}" not in self.velocity]
@@ -152,6 +153,14 @@ class SolitaryProbe(Probe):
                 continue
             z, u, w = self.dg.velocity_profile(pa.x, pa.z, pa.u, pa.w, f, xs, self.dx)
             err_u, err_w = self.dg.velocity_profile_error(z, u, w, self.wave, xs, 0.0, xc)
+            # and against the exact wave (theory.exact.ConformalMap) at the same crest:
+            # Grimshaw's series itself is 0.03 of u_max off it at eps = 0.3, 0.2 at 0.6
+            exact = self._exact_wave()
+            err_u_exact, err_w_exact = (
+                self.dg.velocity_profile_error(z, u, w, exact, xs, 0.0, xc)
+                if exact is not None
+                else (math.nan, math.nan)
+            )
             # the flux check, exact for a wave of permanent form (c: the exact wave's), of
             # the flume's column and of Grimshaw's u at the same eta
             eta = self.dg.gauge_elevation(pa.x, pa.z, f, self.depth, self.dx, xs, self.stretched)
@@ -162,6 +171,8 @@ class SolitaryProbe(Probe):
                 "x_crest": xc,
                 "error_u": err_u,
                 "error_w": err_w,
+                "error_u_exact": _finite(err_u_exact),
+                "error_w_exact": _finite(err_w_exact),
                 "eta": eta,
                 "flux_error": _finite(self.dg.flux_error(u, eta, self.depth, c)),
                 "flux_error_theory": _finite(
@@ -222,6 +233,8 @@ class SolitaryProbe(Probe):
             k: {
                 "u": v["error_u"],
                 "w": v["error_w"],
+                "u_exact": v.get("error_u_exact"),
+                "w_exact": v.get("error_w_exact"),
                 "t": v["t"],
                 "flux": v.get("flux_error"),
                 "flux_theory": v.get("flux_error_theory"),
@@ -295,21 +308,59 @@ class SolitaryProbe(Probe):
             out["height_at_formation_error_reading_percent"] = 100.0 * (
                 h0 / (reading * wave.height) - 1.0
             )
+            # to 0.5 m before the wall against what a lossless wave reads there: the
+            # crest fit on the exact wave plus its mirror image at each crest position
+            # (its rise near the wall is the reflection's: +0.95 % of H at 9.33 m and
+            # +2.2 % at 9.43 m for the paper's case), not against a wave without a wall.
+            # First order in the overlap: nearer the wall than about one half-width
+            # (h/alpha) the collision's delay makes the real rise smaller than this
+            near = self.length - 4.0 * self.depth / max(wave.alpha, 1e-6)
+            lossless = np.array(
+                [
+                    (self._exact_reading(float(x), image=True) or np.nan) / reading
+                    if x > near
+                    else 1.0
+                    for x in xc[run]
+                ]
+            )
+            departure = h_run / h0 - lossless
+            if np.isfinite(departure).all():
+                out["height_departure_max_lossless_percent"] = float(
+                    100.0 * np.max(np.abs(departure))
+                )
         return out
 
-    def _exact_reading(self) -> float | None:
-        """What :meth:`_crest` reads, over H, on the exact solitary wave of the case's
-        height placed mid-channel (theory.exact); None outside eps = (0, 0.75]."""
-        from ..theory.exact import ExactSolitaryWave
+    def _exact_wave(self):
+        """The exact solitary wave of the case's height (theory.exact.ExactSolitaryWave),
+        built once; None outside eps = (0, 0.75]."""
+        if not hasattr(self, "_exact"):
+            from ..theory.exact import ExactSolitaryWave
 
-        try:
-            exact = ExactSolitaryWave(self.depth, self.case.wave.epsilon, self.case.fluid.gravity)
-        except (ValueError, RuntimeError):
+            try:
+                self._exact = ExactSolitaryWave(
+                    self.depth, self.case.wave.epsilon, self.case.fluid.gravity
+                )
+            except (ValueError, RuntimeError):
+                self._exact = None
+        return self._exact
+
+    def _exact_reading(self, x_crest: float | None = None, image: bool = False) -> float | None:
+        """What :meth:`_crest` reads, over H, on the exact solitary wave of the case's
+        height (theory.exact), noise-free on the same bins: with its crest mid-channel, or
+        at ``x_crest`` (m) and, with ``image``, plus its mirror image in the end wall at
+        x = L, eta(x) + eta(2 L - x): the wave and its reflection superposed, as a lossless
+        wall reflects a wave to first order in the overlap.  None outside eps = (0, 0.75]."""
+        exact = self._exact_wave()
+        if exact is None:
             return None
-        x_mid = 0.5 * self.length + 0.37 * self.dx  # off the bins' lattice
-        eta = exact.eta(self.x_grid, 0.0, x_mid)
+        if x_crest is None:
+            x_crest = 0.5 * self.length + 0.37 * self.dx  # off the bins' lattice
+        eta = exact.eta(self.x_grid, 0.0, x_crest)
+        if image:
+            eta = eta + exact.eta(2.0 * self.length - self.x_grid, 0.0, x_crest)
         width = self.depth / max(self.wave.alpha, 1e-6)
-        _, height = self.dg.crest_fit(self.x_grid, eta, width)
+        ok = self.x_grid > x_crest - 3.0 * width  # as the flume: away from the paddle
+        _, height = self.dg.crest_fit(self.x_grid[ok], eta[ok], width)
         return _finite(height / exact.height)
 
     def write(self, folder: Path) -> None:

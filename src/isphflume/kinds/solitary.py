@@ -637,14 +637,33 @@ def _report(folder: Path, summary: dict[str, Any], html) -> str:
     verr = measured.get("velocity_profile_error") or {}
     if verr:
         parts.append(
-            "<h3>Velocity profiles (RMS error / max |u_theory|; flux: mean u against"
-            " c eta / (h + eta), exact for a wave of permanent form)</h3>"
+            "<h3>Velocity profiles (RMS error / max |u_theory|, against Grimshaw and against"
+            " the exact wave; flux: mean u against c eta / (h + eta), exact for a wave of"
+            " permanent form)</h3>"
         )
         parts.append(
             html.table(
-                ["station x (m)", "taken at t (s)", "error u", "error w", "flux", "flux, theory"],
                 [
-                    (x, v.get("t"), v.get("u"), v.get("w"), v.get("flux"), v.get("flux_theory"))
+                    "station x (m)",
+                    "taken at t (s)",
+                    "error u",
+                    "error w",
+                    "error u, exact",
+                    "error w, exact",
+                    "flux",
+                    "flux, theory",
+                ],
+                [
+                    (
+                        x,
+                        v.get("t"),
+                        v.get("u"),
+                        v.get("w"),
+                        v.get("u_exact"),
+                        v.get("w_exact"),
+                        v.get("flux"),
+                        v.get("flux_theory"),
+                    )
                     for x, v in html.sorted_by_number(verr)
                 ],
             )

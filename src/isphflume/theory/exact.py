@@ -15,7 +15,9 @@ the table of F against eps that ``theory.solitary.EXACT_FROUDE`` holds.
 
 :class:`ExactSolitaryWave` is that wave as the target of Goring's paddle
 (``wave.paddle = "exact"``): its celerity, its profile eta(x - C t) (a cubic spline through
-the spectral solution), its slope and volume.  Units: m, s.
+the spectral solution), its slope and volume, and its velocity field u, w (the flow under
+the wave from the same conformal map, :class:`ConformalMap`): the reference the flume's
+velocity profiles are measured against beside Grimshaw's series.  Units: m, s.
 """
 
 from __future__ import annotations
@@ -30,7 +32,14 @@ from scipy.optimize import brentq
 
 from isphflume.theory.solitary import EPSILON_MAX, WaveScales, stokes_decay
 
-__all__ = ["BabenkoSolver", "ExactSolitaryWave", "exact_froude", "exact_profile"]
+__all__ = [
+    "BabenkoSolver",
+    "ConformalMap",
+    "ExactSolitaryWave",
+    "conformal_map",
+    "exact_froude",
+    "exact_profile",
+]
 
 
 def trend(froude: float) -> float:
@@ -127,18 +136,127 @@ def exact_froude(
 
 
 @lru_cache(maxsize=32)
-def exact_profile(epsilon: float, modes: int = 4096) -> tuple[float, np.ndarray, np.ndarray]:
-    """(F, x/h, eta/h) of the exact wave of height ``epsilon`` = H/h, crest at x = 0: the
-    spectral solution mapped to the physical x (dx/dxi = 1 + C eta, integrated with the
-    trapezoidal rule from the crest), over the periodic domain's half-length either side."""
+def _exact_solution(epsilon: float, modes: int) -> tuple[float, BabenkoSolver, np.ndarray]:
+    """(F, the solver on its grid, eta(xi)/h) of the exact wave of height ``epsilon``."""
     froude, _, _ = exact_froude(epsilon, modes=modes)
     solver = BabenkoSolver(froude, modes=modes)
     eta, _ = solver.solve(froude)
-    stretch = 1.0 + np.fft.ifft(solver.c_op * np.fft.fft(eta)).real
-    x = np.concatenate(([0.0], np.cumsum(0.5 * (stretch[1:] + stretch[:-1]) * solver.dxi)))
-    crest = int(np.argmax(eta))
-    x = x - x[crest]
-    return froude, x, eta
+    return froude, solver, eta
+
+
+@lru_cache(maxsize=32)
+def exact_profile(epsilon: float, modes: int = 4096) -> tuple[float, np.ndarray, np.ndarray]:
+    """(F, x/h, eta/h) of the exact wave of height ``epsilon`` = H/h, crest at x = 0: the
+    spectral solution mapped to the physical x, over the periodic domain's half-length
+    either side."""
+    froude, solver, eta = _exact_solution(epsilon, modes)
+    x = _surface_x(solver, eta)
+    return froude, x - x[int(np.argmax(eta))], eta
+
+
+def _surface_x(solver: BabenkoSolver, eta: np.ndarray) -> np.ndarray:
+    """x/h of the surface points xi of the spectral grid: x = (1 + mean eta) xi + X(xi), X
+    the harmonic conjugate of eta's varying part (symbol -i coth k), so that
+    dx/dxi = 1 + C eta, spectrally exact (up to the constant of x)."""
+    k = 2.0 * np.pi * np.fft.fftfreq(eta.size, d=solver.dxi)
+    eta_hat = np.fft.fft(eta)
+    conjugate = np.zeros_like(eta_hat)
+    nonzero = k != 0
+    conjugate[nonzero] = -1j * eta_hat[nonzero] / np.tanh(k[nonzero])
+    mean = eta_hat[0].real / eta.size
+    return (1.0 + mean) * solver.xi + np.fft.ifft(conjugate).real
+
+
+class ConformalMap:
+    """The exact wave's flow: the conformal map z(zeta) of the unit strip -1 <= Im zeta <= 0
+    onto the fluid under the wave (units g = h = 1, crest at x = 0, still level y = 0, bed
+    y = -1), and the velocity it carries.
+
+    With eta(xi) = sum_k a_k exp(i k xi) on the spectral grid, the map whose bed
+    Im zeta = -1 goes to y = -1 and whose top Im zeta = 0 goes to the surface y = eta(xi) is
+
+        z(zeta) = zeta + a_0 (zeta + i) - i sum_{k != 0} a_k exp(i k zeta) exp(-k) / sinh(k),
+
+    whose real part on the top is x = xi + (the conjugate of eta), i.e. dx/dxi = 1 + C eta
+    as in :func:`exact_profile`.  In the frame of the wave the flow is the uniform stream of
+    speed F in the strip, complex potential -F zeta (top and bed are streamlines), so the
+    lab-frame velocity is u - i w = F - F / z'(zeta).  A point (x, y) of the fluid is
+    mapped back by Newton's method on z(zeta) = x + i y.  Checks (tests/test_theory_exact):
+    the surface speed at the crest is Bernoulli's F - sqrt(F^2 - 2 eps), the column carries
+    the flux F eta, the far field is at rest.
+    """
+
+    def __init__(self, epsilon: float, modes: int = 4096) -> None:
+        froude, solver, eta = _exact_solution(float(epsilon), modes)
+        self.froude, self.epsilon = froude, float(epsilon)
+        k = 2.0 * np.pi * np.fft.fftfreq(modes, d=solver.dxi)
+        a = np.fft.fft(eta) / modes * np.exp(-1j * k * solver.xi[0])  # eta = sum a_k e^{ik xi}
+        self.mean = float(a[0].real)
+        keep = (k != 0) & (np.abs(a) > 1e-18 * np.abs(a).max())
+        self.k, self.a = k[keep], a[keep]
+        # the surface x(xi), to start Newton from
+        x = _surface_x(solver, eta)
+        crest = int(np.argmax(eta))
+        self._xi, self._x_top, self._eta = solver.xi - solver.xi[crest], x - x[crest], eta
+
+    def _weights(self, sigma: np.ndarray) -> np.ndarray:
+        """exp(-k (sigma + 1)) / sinh(k) for every kept mode, without overflow (sigma <= 0)."""
+        k, s = self.k, sigma[:, None]
+        ak = np.abs(k)
+        den = 1.0 - np.exp(-2.0 * ak)
+        return np.where(k > 0, 2.0 * np.exp(-ak * (s + 2.0)), -2.0 * np.exp(ak * s)) / den
+
+    def z(self, zeta: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """(z, dz/dzeta) at conformal points zeta (Im zeta in [-1, 0]); flat arrays."""
+        zeta = np.asarray(zeta, dtype=complex).ravel()
+        z, dz = np.empty_like(zeta), np.empty_like(zeta)
+        for lo in range(0, zeta.size, 256):  # bounded memory: 256 points x modes at a time
+            q = zeta[lo : lo + 256]
+            r = self._weights(q.imag) * self.a * np.exp(1j * self.k * q.real[:, None])
+            z[lo : lo + 256] = q + self.mean * (q + 1j) - 1j * r.sum(axis=1)
+            dz[lo : lo + 256] = 1.0 + self.mean + (self.k * r).sum(axis=1)
+        return z, dz
+
+    def surface(self, x: ArrayLike) -> np.ndarray:
+        """eta/h at x/h (crest at 0), from the spectral grid (linear between its points)."""
+        return np.interp(np.asarray(x, dtype=float), self._x_top, self._eta)
+
+    def preimage(self, x: ArrayLike, y: ArrayLike, tol: float = 1e-12) -> np.ndarray:
+        """The conformal point zeta of each physical (x, y), y in [-1, eta(x)]: Newton's
+        method on z(zeta) = x + i y from the point a vertically stretched strip would give.
+        A point above the surface goes to the surface point of the same x."""
+        x = np.asarray(x, dtype=float).ravel()
+        y = np.asarray(y, dtype=float).ravel()
+        top = self.surface(x)
+        zeta = np.interp(x, self._x_top, self._xi) + 1j * ((y + 1.0) / (1.0 + top) - 1.0)
+        target = x + 1j * y
+        for _ in range(50):
+            z, dz = self.z(zeta)
+            res = z - target
+            # on the top with the point above the surface: only x is matched, on the top
+            top = (zeta.imag >= 0.0) & (res.imag < 0.0)
+            step = np.where(top, res.real / dz.real, res / dz)
+            zeta = zeta - step
+            zeta = zeta.real + 1j * np.clip(zeta.imag, -1.0, 0.0)
+            if np.max(np.abs(step), initial=0.0) < tol:
+                return zeta
+        raise RuntimeError("the exact wave's conformal map did not invert in 50 Newton steps")
+
+    def velocity(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Lab-frame (u, w) / sqrt(g h) at (x, y) / h: crest at x = 0, still level y = 0,
+        bed y = -1.  A point above the surface takes the surface's velocity at its x."""
+        x = np.asarray(x, dtype=float)
+        shape = x.shape
+        y = np.maximum(np.broadcast_to(np.asarray(y, dtype=float), shape), -1.0)
+        _, dz = self.z(self.preimage(x, y))
+        v = self.froude - self.froude / dz
+        return v.real.reshape(shape), (-v.imag).reshape(shape)
+
+
+@lru_cache(maxsize=32)
+def conformal_map(epsilon: float) -> ConformalMap:
+    """The exact wave's :class:`ConformalMap` for eps = H/h (cached)."""
+    return ConformalMap(epsilon)
 
 
 @dataclass(frozen=True)
@@ -198,6 +316,25 @@ class ExactSolitaryWave(WaveScales):
         X = self._local(x, t, x0)
         inside = np.abs(X) < self._x_max
         return np.where(inside, self._spline(np.where(inside, X, 0.0), 1), 0.0)
+
+    def u(self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0) -> np.ndarray:
+        """Horizontal fluid velocity (m/s) at x (m), height z above the bed (m), time t (s),
+        crest at x0 + C t: the exact flow (:class:`ConformalMap`); a point above the
+        surface takes the surface's velocity."""
+        return self._velocity(x, z, t, x0)[0]
+
+    def w(self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0) -> np.ndarray:
+        """Vertical fluid velocity (m/s), as :meth:`u`."""
+        return self._velocity(x, z, t, x0)[1]
+
+    def _velocity(self, x, z, t, x0) -> tuple[np.ndarray, np.ndarray]:
+        X = np.asarray(self._local(x, t, x0)) / self.depth
+        Z = np.asarray(z, dtype=float) / self.depth - 1.0
+        X, Z = np.broadcast_arrays(X, Z)
+        far = np.abs(X) >= self._x_max / self.depth
+        u, w = conformal_map(float(self.epsilon)).velocity(np.where(far, 0.0, X), Z)
+        scale = self.shallow_water_speed
+        return np.where(far, 0.0, u * scale), np.where(far, 0.0, w * scale)
 
     def volume(self, x_min: float = -np.inf, x_max: float = np.inf) -> float:
         """Excess volume per unit width int eta dx (m^2), crest at x = 0."""
