@@ -103,7 +103,9 @@ def test_the_column_carries_the_flux_c_eta(wave, x):
 def test_the_flow_is_at_rest_far_from_the_crest_and_moves_with_it(wave):
     z = np.linspace(0.01, 0.19, 7)
     assert np.max(np.abs(wave.u(6.0, z))) < 1e-6  # 30 depths out: eta/H ~ 1e-12
-    np.testing.assert_allclose(wave.u(1.3, z, t=0.5, x0=0.5), wave.u(1.3 - 0.5 - wave.celerity * 0.5, z))
+    np.testing.assert_allclose(
+        wave.u(1.3, z, t=0.5, x0=0.5), wave.u(1.3 - 0.5 - wave.celerity * 0.5, z)
+    )
 
 
 def test_a_point_above_the_surface_takes_the_surface_velocity(wave):
