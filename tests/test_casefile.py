@@ -68,7 +68,9 @@ def test_keys_the_scheme_fills_in_follow_a_changed_scheme(tmp_path):
     consistent.write_text(text.replace('scheme = "eq15"', 'scheme = "consistent"'))
     case = config.load_case(str(consistent))
     assert case.time.force == 0.25 and case.solver.first_guess == "extrapolated"
-    assert config.load_case(str(path)).time.force == 0.1
+    assert case.solver.amg_rebuild_iterations == 4
+    paper = config.load_case(str(path))
+    assert paper.time.force == 0.1 and paper.solver.amg_rebuild_iterations == 12
 
 
 def test_new_refuses_an_unknown_kind_in_one_line():

@@ -101,10 +101,13 @@ class Solver(Section):
     )
     maxiter: int = Field(500, ge=1, description="Krylov iterations before the solve fails")
     amg_rebuild_iterations: int = Field(
-        12,
+        4,
         ge=1,
         description="rebuild the AMG hierarchy when a solve takes more iterations (and more"
-        " than 1.5 times those of the first solve after the last build)",
+        " than 1.5 times those of the first solve after the last build); the answers differ"
+        " within rtol. The paper's case at dx = 0.008 over its first 3 s (one thread): 3, 4,"
+        " 5 and 12 took 2.38, 2.60, 2.72 and 4.54 iterations a step with 17, 14, 13 and 6"
+        " builds, the solve 36.8, 32.3, 35.9 and 54.7 ms a step; 4 is the cheapest",
     )
     first_guess: Literal["last", "extrapolated"] = Field(
         "extrapolated",
@@ -181,7 +184,8 @@ class SPH(Section):
         description="a preset of the keys below that the case leaves out: consistent (the"
         " consistent operator pair, sph.consistent), paper (Farhadi 2016 as printed) or eq15"
         " (eq. 15 with the last stops' treatments); paper and eq15 also fill in"
-        " time.force = 0.1 and solver.first_guess = last (config.SCHEME_SECTIONS)",
+        " time.force = 0.1, solver.first_guess = last and solver.amg_rebuild_iterations ="
+        " 12 (config.SCHEME_SECTIONS)",
     )
     free_surface_threshold: float = Field(
         1.75, gt=0, lt=2, description="div r below this marks a free-surface candidate (2-D)"
@@ -362,7 +366,10 @@ class SPH(Section):
 #: it), so its schemes keep 0.1, and the PPE starts from the last pressure (the
 #: extrapolated start moved eq15's wet-bed bore from +3.6 % to +11.9 % of Stoker's speed
 #: at dx = 0.01: a chaotic flow, the answers differing within rtol each step)
-_EARLIER_STOPS = {"time": {"force": 0.1}, "solver": {"first_guess": "last"}}
+_EARLIER_STOPS = {
+    "time": {"force": 0.1},
+    "solver": {"first_guess": "last", "amg_rebuild_iterations": 12},
+}
 SCHEME_SECTIONS: dict[str, dict[str, dict[str, Any]]] = {
     "paper": _EARLIER_STOPS,
     "eq15": _EARLIER_STOPS,

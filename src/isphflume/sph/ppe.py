@@ -355,7 +355,7 @@ class PressureSolver:
     preconditioner: str = "amg"
     rtol: float = 1e-4
     maxiter: int = 500
-    rebuild_iterations: int = 12
+    rebuild_iterations: int = 4
     first_guess: str = "last"
     _x0_before: object = field(default=None, repr=False)  # the x0 of the solve before
     _ml: object = field(default=None, repr=False)
