@@ -89,3 +89,20 @@ def test_a_solitary_run_records_its_end_wall_with_the_theory(tmp_path, one_numba
     # the wave is still at the paddle: the far wall holds still water (0.2 m at dx = 0.05)
     force = np.array(wall["force"])[:, 1]
     assert np.all(np.abs(force / (RHO * G * 0.2**2 / 2) - 1) < 0.01)
+
+
+def test_the_peak_between_samples_is_the_parabolas():
+    from isphflume.diagnostics.wall import peak
+
+    t = np.arange(0.0, 1.0, 0.05)
+    y = 0.12 - 3.0 * (t - 0.4731) ** 2  # a parabola peaking between two samples
+    tp, yp = peak(t, y)
+    assert tp == pytest.approx(0.4731, abs=1e-9)
+    assert yp == pytest.approx(0.12, abs=1e-12)
+    assert yp > y.max()
+    # a smooth peak that is not a parabola: closer than the largest sample
+    y = 0.12 / np.cosh((t - 0.4731) / 0.26) ** 2
+    assert abs(peak(t, y)[1] - 0.12) < 0.2 * abs(y.max() - 0.12)
+    # at an end of the record, or on a plateau, the largest sample
+    assert peak(t, t) == (pytest.approx(t[-1]), pytest.approx(t[-1]))
+    assert peak(t, np.ones_like(t)) == (0.0, 1.0)

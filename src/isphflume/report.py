@@ -123,11 +123,14 @@ def _end_wall_section(wall: Any, h: str) -> str:
     if not isinstance(wall, dict) or not wall.get("force"):
         return ""
     rows = [
-        ("peak force per unit width", "N/m", wall.get("force_max")),
+        ("peak force per unit width (largest sample)", "N/m", wall.get("force_max")),
         ("at t", "s", wall.get("t_force_max")),
+        ("peak force, between the samples", "N/m", wall.get("force_peak")),
         ("still water's force rho g d^2/2", "N/m", wall.get("force_still")),
-        ("peak run-up above the still level", "m", wall.get("runup_max")),
+        ("peak run-up above the still level (largest sample)", "m", wall.get("runup_max")),
         ("at t", "s", wall.get("t_runup_max")),
+        ("peak run-up, between the samples", "m", wall.get("runup_peak")),
+        ("at t", "s", wall.get("t_runup_peak")),
     ]
     if wall.get("runup_max_theory") is not None:
         rows.append((f"run-up, {wall.get('theory')}", "m", wall["runup_max_theory"]))

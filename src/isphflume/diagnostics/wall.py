@@ -22,7 +22,23 @@ import numpy as np
 from ..kinds.base import Probe
 from ..particles import FLUID, WALL
 
-__all__ = ["EndWallProbe", "end_wall_particles", "wall_force", "wall_top"]
+__all__ = ["EndWallProbe", "end_wall_particles", "peak", "wall_force", "wall_top"]
+
+
+def peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """(t, y) of the peak of a sampled history: the parabola through the largest sample
+    and its two neighbours (the sample itself at either end, or where they do not make a
+    peak).  A diagnostics interval of 0.05 s reads the paper's run-up on the wall 0.5 %
+    below the parabola's peak."""
+    j = int(np.argmax(y))
+    if 0 < j < y.size - 1:
+        y0, y1, y2 = y[j - 1], y[j], y[j + 1]
+        curvature = y0 - 2.0 * y1 + y2
+        h0, h1 = t[j] - t[j - 1], t[j + 1] - t[j]
+        if curvature < 0.0 and abs(h0 - h1) <= 1e-9 * max(h0, h1):
+            shift = 0.5 * (y0 - y2) / curvature  # in samples, within (-1/2, 1/2)
+            return float(t[j] + shift * h0), float(y1 - 0.25 * (y0 - y2) * shift)
+    return float(t[j]), float(y[j])
 
 
 def end_wall_particles(
@@ -62,7 +78,8 @@ class EndWallProbe(Probe):
     the still water's height there (m, z upward; the run-up is measured above it).  Its
     summary, ``end_wall``: the force history (N/m) and its peak with its time, the still
     water's force rho g d^2 / 2 (d = still_level - z_bed, N/m), the run-up history
-    (top of the water on the wall less the still level, m) and its peak with its time,
+    (top of the water on the wall less the still level, m) and its peak with its time
+    (``*_max``: the largest sample; ``*_peak``: :func:`peak` between the samples),
     and ``theory`` (what theory says of them, e.g. the run-up of a solitary wave) as given.
     """
 
@@ -111,11 +128,18 @@ class EndWallProbe(Probe):
         if self.rows:
             rows = np.asarray(self.rows, dtype=float)
             i, j = int(np.argmax(rows[:, 1])), int(np.argmax(rows[:, 2]))
+            t_force, force = peak(rows[:, 0], rows[:, 1])
+            t_runup, top = peak(rows[:, 0], rows[:, 2])
             wall.update(
                 force_max=float(rows[i, 1]),
                 t_force_max=float(rows[i, 0]),
                 runup_max=float(rows[j, 2] - self.still_level),
                 t_runup_max=float(rows[j, 0]),
+                # between the samples: the parabola through the peak's three
+                force_peak=force,
+                t_force_peak=t_force,
+                runup_peak=top - self.still_level,
+                t_runup_peak=t_runup,
             )
         wall.update(self.theory)
         return {"end_wall": wall}
