@@ -122,17 +122,42 @@ def dambreak_tank(
     return assemble_particles(fx, fz, wx, wz, wk, wl)
 
 
+def wave_columns(depth: float, length: float, dx: float, eta) -> tuple[np.ndarray, np.ndarray]:
+    """Still water of ``depth`` h with a wave eta(x) (m, a function of x in m) on it, from
+    x = 0 to ``length`` (m): the rest lattice's columns as the wave carries them.  Each
+    column keeps its N = h/dx particles, compressed horizontally and stretched vertically by
+    (h + eta)/h, so each particle keeps its area dx^2: the column whose rest position is X
+    stands where the water left of it has the volume h X, x + int_0^x eta / h = X (the
+    wave adds its volume; the water beyond it is the lattice at rest).  Its particles sit
+    at z = (k + 1/2) dx (h + eta)/h, as a long wave's vertical stretch puts them."""
+    n_layers = _cells(depth, dx, "flume.depth")
+    x = np.linspace(0.0, length, int(np.ceil(20.0 * length / dx)) + 1)  # dx/20 apart
+    e = np.asarray(eta(x), dtype=float)
+    rest = x + np.concatenate(([0.0], np.cumsum(0.5 * (e[1:] + e[:-1]) * np.diff(x)))) / depth
+    columns = int(round(rest[-1] / dx))
+    centres = np.interp((np.arange(columns) + 0.5) * rest[-1] / columns, rest, x)
+    stretch = (depth + np.asarray(eta(centres), dtype=float)) / depth
+    layer = (np.arange(n_layers) + 0.5) * dx
+    fx = np.repeat(centres, n_layers)
+    fz = (stretch[:, None] * layer[None, :]).ravel()
+    return fx, fz
+
+
 def solitary_flume(
-    depth: float, length: float, height: float, dx: float, layers: int = 3
+    depth: float, length: float, height: float, dx: float, layers: int = 3, eta=None
 ) -> Particles:
     """The paper's channel (section 6, fig. 4): still water of ``depth`` over a flat bed,
-    ``length`` long, walls ``height`` tall (m).  The left wall above the bed (its wall
-    column and the dummies behind it) is the piston paddle: those particles are flagged
-    ``moving``; the bed, its dummies and the far wall are fixed."""
+    ``length`` long, walls ``height`` tall (m); with ``eta`` (a function of x, m), a wave
+    on it (:func:`wave_columns`).  The left wall above the bed (its wall column and the
+    dummies behind it) is the piston paddle: those particles are flagged ``moving``; the
+    bed, its dummies and the far wall are fixed."""
     _cells(depth, dx, "flume.depth")
     nl = int(round(length / dx))
     nh = int(round(height / dx))
-    fx, fz = fluid_block(0.0, nl * dx, 0.0, depth, dx)
+    if eta is None:
+        fx, fz = fluid_block(0.0, nl * dx, 0.0, depth, dx)
+    else:
+        fx, fz = wave_columns(depth, nl * dx, dx, eta)
     wx, wz, wk, wl, ii, jj = tank_walls(nl * dx, nh * dx, dx, layers)
     moving = (ii <= -1) & (jj >= 0)
     return assemble_particles(fx, fz, wx, wz, wk, wl, moving)

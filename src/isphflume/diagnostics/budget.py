@@ -73,6 +73,11 @@ def budget_summary(samples: dict[str, list]) -> dict[str, object]:
         "final_balance_over_work": float((total[-1] - work[-1]) / work[-1])
         if abs(work[-1]) > 0
         else None,
+        # a flume whose energy was there at the start (a wave placed in it): E's change
+        # over the kinetic energy it started with (E counts the potential from its start)
+        "final_change_over_initial_kinetic": float((total[-1] - total[0]) / total[0])
+        if abs(total[0]) > 0
+        else None,
     }
 
 

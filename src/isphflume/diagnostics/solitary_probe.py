@@ -67,6 +67,17 @@ class SolitaryProbe(Probe):
         self.snapshots: dict[str, dict[str, Any]] = {}
         self.velocity: dict[str, dict[str, Any]] = {}
         self._todo = sorted(case.measure.snapshot_times)
+        # a wave placed in the flume at t = 0 has no paddle transient to wait out, but
+        # the projection's first steps adjust it (its crest dips 1.7 % within 0.2 s and
+        # comes back by 0.4 s at dx = 0.02): it counts as formed once its crest has
+        # travelled two half-widths (h/alpha); a paddle's wave when the paddle stops
+        placed = case.wave.generation == "initial"
+        self.profile_time = 0.0 if placed else case.measure.profile_time
+        self.formation_time = (
+            2.0 * self.depth / (self.wave.alpha * self.wave.celerity)
+            if placed
+            else flume.paddle.duration
+        )
 
     def _eta(self) -> np.ndarray:
         pa, f = self.flume.particles, self.flume.fluid
@@ -101,8 +112,8 @@ class SolitaryProbe(Probe):
 
     def pending_times(self) -> list[float]:
         out = list(self._todo)
-        if self.flume.time < self.case.measure.profile_time:
-            out.append(self.case.measure.profile_time)
+        if self.flume.time < self.profile_time:
+            out.append(self.profile_time)
         return [t for t in out if t > self.flume.time + 1e-12]
 
     def sample(self) -> None:
@@ -140,7 +151,7 @@ class SolitaryProbe(Probe):
         """u, w over the depth at each station once the measured crest ``xc`` (m) has
         reached it (and not before ``measure.profile_time``), against Grimshaw and the
         exact wave there."""
-        if t < self.case.measure.profile_time - 1e-9:
+        if t < self.profile_time - 1e-9:
             return
         todo = [xs for xs in self.case.measure.profile_stations if f"{xs:g}" not in self.velocity]
         if not todo:
@@ -203,7 +214,7 @@ class SolitaryProbe(Probe):
             # the end wall is still two half-widths (h/alpha) ahead of the crest, before
             # the crest first got nearer (after that the wave runs up the wall, and the
             # crest found is the reflected wave's)
-            formed = (t >= paddle.duration) & (xc > 5.0 * self.depth) & np.isfinite(xc)
+            formed = (t >= self.formation_time) & (xc > 5.0 * self.depth) & np.isfinite(xc)
             near_end = formed & (xc > self.length - 2.0 * self.depth / max(wave.alpha, 1e-6))
             if self.case.measure.reflection_cutoff and near_end.any():
                 t_end_free = float(t[near_end][0])
@@ -270,7 +281,7 @@ class SolitaryProbe(Probe):
         if np.isfinite(exact_c) and np.isfinite(measured.get("celerity", np.nan)):
             out["celerity_error_exact_percent"] = 100.0 * (measured["celerity"] / exact_c - 1.0)
         # from formation (not cut at the wall's first reflection window: 0.5 m is nearer)
-        run = (t >= self.flume.paddle.duration) & (xc > 5.0 * self.depth) & np.isfinite(hc)
+        run = (t >= self.formation_time) & (xc > 5.0 * self.depth) & np.isfinite(hc)
         run &= np.cumsum(run & (xc > self.length - WALL_MARGIN)) == 0
         if run.sum() < 3:
             return out

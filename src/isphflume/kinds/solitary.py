@@ -23,6 +23,7 @@ from pydantic import Field, ValidationInfo, field_validator
 from ..bathymetry import Bed, bed_profile, check_profile
 from ..config import Section
 from ..diagnostics.solitary_probe import DECAY_WINDOW
+from ..particles import FLUID
 from . import register
 from .base import Kind, Probe, Probes
 
@@ -53,7 +54,7 @@ class Flume(Section):
 
 
 class Wave(Section):
-    """The target solitary wave, made by Goring's piston paddle."""
+    """The target solitary wave, made by Goring's piston paddle or placed in the flume."""
 
     epsilon: float = Field(0.3, gt=0, le=0.78, description="H/h")
     order: Literal[1, 3] = Field(
@@ -64,11 +65,26 @@ class Wave(Section):
     )
     paddle: Literal["theory", "exact"] = Field(
         "theory",
-        description="the wave Goring's paddle follows: theory (wave.order's, Grimshaw's at"
+        description="the wave Goring's paddle follows (or, with generation = initial, the"
+        " wave placed in the flume): theory (wave.order's, Grimshaw's at"
         " 3, as the paper) or exact (the exact solitary wave of height eps h,"
         " theory.exact: Grimshaw's series sweeps 0.6 % less volume at eps = 0.3 and 3.3 %"
         " less at 0.6, the volume of exact waves 1.2 % and 7.9 % lower); the flume is"
         " compared with wave.order's theory either way",
+    )
+    generation: Literal["paddle", "initial"] = Field(
+        "paddle",
+        description="how the wave gets into the flume: paddle (Goring's piston, as the"
+        " paper) or initial (placed at t = 0 with its crest at wave.initial_crest, its"
+        " surface eta and its velocity u, w: the lattice's columns stretched by"
+        " (h + eta)/h, geometry.wave_columns; the paddle stays still; a flat bed only)",
+    )
+    initial_crest: float = Field(
+        0.0,
+        ge=0,
+        description="with generation = initial: the crest's x at t = 0, m from the paddle;"
+        " 0: max(5 h, 4 h/alpha), where the wave's front has fallen to about 1e-3 H at the"
+        " paddle",
     )
 
 
@@ -90,7 +106,7 @@ class Measure(Section):
         1.5,
         gt=0,
         description="velocity profiles are taken when the crest reaches each station,"
-        " not before this time, s",
+        " not before this time, s (with the paddle; a placed wave's from t = 0)",
     )
     reflection_cutoff: bool = Field(
         True,
@@ -123,16 +139,34 @@ def wave_of(case: Case) -> SolitaryWave:
 EXACT_EPSILON_MAX = 0.75
 
 
-def paddle_of(case: Case):
-    """Goring's paddle motion of a solitary case (theory.wavemaker.paddle_motion), driven
-    by the wave ``wave.paddle`` names: wave.order's theory or the exact wave."""
-    from ..theory.wavemaker import paddle_motion
-
-    target = wave_of(case)
+def target_of(case: Case):
+    """The wave ``wave.paddle`` names: wave.order's theory (:func:`wave_of`) or the exact
+    wave (theory.exact.ExactSolitaryWave)."""
     if case.wave.paddle == "exact":
         from ..theory.exact import ExactSolitaryWave
 
-        target = ExactSolitaryWave(case.flume.depth, case.wave.epsilon, case.fluid.gravity)
+        return ExactSolitaryWave(case.flume.depth, case.wave.epsilon, case.fluid.gravity)
+    return wave_of(case)
+
+
+def initial_crest(case: Case) -> float:
+    """Where the crest of a placed wave (wave.generation = "initial") is at t = 0, m."""
+    if case.wave.initial_crest > 0:
+        return case.wave.initial_crest
+    h = case.flume.depth
+    return max(5.0 * h, 4.0 * h / wave_of(case).alpha)
+
+
+def paddle_of(case: Case):
+    """Goring's paddle motion of a solitary case (theory.wavemaker.paddle_motion), driven
+    by the wave ``wave.paddle`` names: wave.order's theory or the exact wave; with
+    wave.generation = "initial", the still paddle of that wave placed at
+    :func:`initial_crest` (theory.wavemaker.placed_wave)."""
+    from ..theory.wavemaker import paddle_motion, placed_wave
+
+    target = target_of(case)
+    if case.wave.generation == "initial":
+        return placed_wave(target, initial_crest(case))
     return paddle_motion(target, case.wave.start_fraction)
 
 
@@ -234,6 +268,18 @@ class Solitary(Kind):
                 f" (got {case.wave.epsilon}): nearer the highest wave the exact solver's"
                 " iterations are not converged here"
             )
+        if case.wave.generation == "initial":
+            if not case.bed.flat:
+                raise ValueError(
+                    'wave.generation = "initial" needs a flat bed (no bed.profile or'
+                    " bed.slope): the wave's columns stand on z = 0"
+                )
+            x0, reach = initial_crest(case), 4.0 * f.depth / wave_of(case).alpha
+            if x0 + reach >= channel:
+                raise ValueError(
+                    f"wave.initial_crest = {x0:.4g} m puts the wave's front (4 h/alpha ="
+                    f" {reach:.3g} m ahead of the crest) past the end wall at {channel:g} m"
+                )
         if f.absorber_wavelengths > 0:
             zone = self._absorber_length(case)
             if zone >= 0.5 * channel:
@@ -266,6 +312,21 @@ class Solitary(Kind):
         from ..geometry import bed_flume, solitary_flume
 
         f, r = case.flume, case.resolution
+        if case.bed.flat and case.wave.generation == "initial":
+            # the wave placed at t = 0: its surface, and its velocity on every fluid particle
+            target, x0 = target_of(case), initial_crest(case)
+            pa = solitary_flume(
+                f.depth,
+                f.length_factor * f.depth,
+                f.height_factor * f.depth,
+                r.dx,
+                r.dummy_layers,
+                eta=lambda x: target.eta(x, 0.0, x0),
+            )
+            fluid = pa.kind == FLUID
+            pa.u[fluid] = target.u(pa.x[fluid], pa.z[fluid], 0.0, x0)
+            pa.w[fluid] = target.w(pa.x[fluid], pa.z[fluid], 0.0, x0)
+            return pa
         if case.bed.flat:
             return solitary_flume(
                 f.depth, f.length_factor * f.depth, f.height_factor * f.depth, r.dx, r.dummy_layers

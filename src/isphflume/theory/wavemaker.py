@@ -33,7 +33,7 @@ from scipy.optimize import brentq
 
 from isphflume.theory.solitary import SolitaryWave
 
-__all__ = ["PaddleMotion", "paddle_motion", "start_distance"]
+__all__ = ["PaddleMotion", "StillPaddle", "paddle_motion", "placed_wave", "start_distance"]
 
 
 def start_distance(wave: SolitaryWave, start_fraction: float) -> float:
@@ -170,4 +170,32 @@ def paddle_motion(
         crest_time=crest_time,
         crest_passes_paddle=crest_passes,
         _dense=dense,
+    )
+
+
+class StillPaddle(PaddleMotion):
+    """The paddle of a flume whose wave is placed in it at t = 0 (``wave.generation =
+    "initial"``): it stays at x = 0; ``crest_position`` is the placed wave's, x0 + C t."""
+
+    def velocity_at(self, t: ArrayLike) -> np.ndarray:
+        return np.zeros_like(np.asarray(t, dtype=float))
+
+
+def placed_wave(wave: SolitaryWave, x0: float) -> StillPaddle:
+    """The :class:`StillPaddle` of ``wave`` placed with its crest at ``x0`` (m) at t = 0:
+    no stroke, no duration, crest_time -x0/C."""
+    zeros = np.zeros(2)
+    return StillPaddle(
+        wave=wave,
+        start_fraction=float(wave.eta(0.0, 0.0, x0)) / wave.height,
+        t=zeros,
+        position=zeros,
+        velocity=zeros,
+        acceleration=zeros,
+        stroke=0.0,
+        duration=0.0,
+        velocity_max=0.0,
+        crest_time=-x0 / wave.celerity,
+        crest_passes_paddle=float("nan"),
+        _dense=lambda tt: np.zeros_like(np.asarray(tt, dtype=float)),
     )

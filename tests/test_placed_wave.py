@@ -1,0 +1,118 @@
+"""A solitary wave placed in the flume at t = 0 (wave.generation = "initial"): the rest
+lattice's columns carried by the wave (geometry.wave_columns), its velocity on them, the
+paddle still; the wave keeps its height and relaxes towards the exact wave's flow."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from isphflume.config import load_case
+from isphflume.geometry import fluid_block, wave_columns
+from isphflume.simulation import run
+from isphflume.theory.solitary import SolitaryWave
+
+H_DEPTH, DX, LENGTH = 0.2, 0.01, 6.0
+
+
+def test_no_wave_gives_the_rest_lattice():
+    fx, fz = wave_columns(H_DEPTH, LENGTH, DX, lambda x: 0.0 * x)
+    lx, lz = fluid_block(0.0, LENGTH, 0.0, H_DEPTH, DX)
+    key = lambda x, z: np.lexsort((np.round(z / DX, 6), np.round(x / DX, 6)))  # noqa: E731
+    a, b = key(fx, fz), key(lx, lz)
+    np.testing.assert_allclose(fx[a], lx[b], atol=1e-12)
+    np.testing.assert_allclose(fz[a], lz[b], atol=1e-12)
+
+
+def test_the_columns_carry_the_wave_and_keep_each_particles_area():
+    wave = SolitaryWave(H_DEPTH, 0.3)
+    x0 = 3.0
+    fx, fz = wave_columns(H_DEPTH, LENGTH, DX, lambda x: wave.eta(x, 0.0, x0))
+    n_layers = round(H_DEPTH / DX)
+    columns = fx.size // n_layers
+    assert fx.size == columns * n_layers
+    # the wave adds its volume: one column of h dx for every h dx of it
+    assert columns == round((LENGTH + wave.volume() / H_DEPTH) / DX)
+    x = fx.reshape(columns, n_layers)[:, 0]
+    top = fz.reshape(columns, n_layers)[:, -1]
+    eta = wave.eta(x, 0.0, x0)
+    # the top particle is half its stretched layer below the surface
+    np.testing.assert_allclose(
+        top + 0.5 * DX * (H_DEPTH + eta) / H_DEPTH, H_DEPTH + eta, atol=1e-12
+    )
+    # columns closer together under the crest by h / (h + eta): area dx^2 each
+    gap = np.diff(x)
+    mid = 0.5 * (x[1:] + x[:-1])
+    expected = DX * H_DEPTH / (H_DEPTH + wave.eta(mid, 0.0, x0))
+    np.testing.assert_allclose(gap, expected, rtol=2e-3)
+    assert gap.min() < 0.8 * DX  # under the crest: h / (h + H) = 0.77
+
+
+SETS = [
+    "resolution.dx=0.025",
+    "flume.length_factor=30",
+    "time.end=2.5",
+    "output.vtk=false",
+    "output.figures=false",
+    "measure.gauges=[2.0, 4.0]",
+    "measure.snapshot_times=[2.5]",
+    "measure.profile_stations=[3.0]",
+    "wave.generation=initial",
+]
+
+
+@pytest.fixture(scope="module")
+def summary(tmp_path_factory):
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return run(load_case("solitary", SETS), tmp_path_factory.mktemp("placed"))
+    finally:
+        numba.set_num_threads(threads)
+
+
+def test_the_placed_wave_keeps_its_height(summary):
+    # measured at dx = h/8: formed (after two half-widths, 0.65 s) at -0.20 % of H, and
+    # within 0.28 % of that until the wall is two half-widths ahead, slope -0.03 % H/s;
+    # a wave that decays or grows by 1 % of H over 1.3 s fails
+    p = summary["measured"]["propagation"]
+    theory = summary["theory"]
+    formed_after = 2.0 * 0.2 / (theory["alpha"] * theory["celerity"])  # two half-widths
+    assert formed_after <= p["t_start"] < formed_after + 0.05 + 1e-9
+    assert abs(p["height_at_formation_error_percent"]) < 1.0
+    assert p["height_departure_max_free_percent"] < 1.0
+    assert abs(p["height_slope_free_percent_per_s"]) < 0.5
+
+
+def test_the_placed_wave_travels_near_the_exact_celerity(summary):
+    # measured -1.31 % of the exact 1.5933 m/s here over 0.65-1.95 s (dx = h/8)
+    err = summary["measured"]["propagation"]["celerity_error_exact_percent"]
+    assert -2.5 < err < 0.5
+
+
+def test_grimshaws_initial_flow_relaxes_to_the_exact_waves(summary):
+    # placed with Grimshaw's u, w, the flow at 3 m (0.7 s later) is 0.0070 of u_max from
+    # the exact wave's and 0.033 from Grimshaw's: the flume carries the exact wave
+    v = summary["measured"]["velocity_profile_error"]["3"]
+    assert v["u_exact"] < 0.015
+    assert v["u"] > 2.0 * v["u_exact"]
+
+
+def test_the_paddle_stays_still_and_nothing_is_corrected(summary):
+    assert max(abs(d) for _, d in summary["paddle"]) == 0.0
+    assert summary["theory"]["stroke"] == 0.0
+    assert summary["corrections"]["wall_putback"] == 0
+    assert summary["corrections"]["box_clamp"] == 0
+
+
+def test_a_placed_wave_needs_a_flat_bed_and_room():
+    from isphflume.kinds import get
+
+    kind = get("solitary")
+    with pytest.raises(ValueError, match="flat bed"):
+        kind.check(
+            load_case("solitary", ["wave.generation=initial", "bed.slope=0.05", "bed.toe=5"])
+        )
+    with pytest.raises(ValueError, match="past the end wall"):
+        kind.check(load_case("solitary", ["wave.generation=initial", "wave.initial_crest=9.5"]))
