@@ -106,13 +106,33 @@ def test_the_paddle_stays_still_and_nothing_is_corrected(summary):
     assert summary["corrections"]["box_clamp"] == 0
 
 
-def test_a_placed_wave_needs_a_flat_bed_and_room():
-    from isphflume.kinds import get
+def test_a_placed_wave_needs_room_before_the_end_wall():
+    from isphflume.config import CaseError
 
-    kind = get("solitary")
-    with pytest.raises(ValueError, match="flat bed"):
-        kind.check(
-            load_case("solitary", ["wave.generation=initial", "bed.slope=0.05", "bed.toe=5"])
-        )
-    with pytest.raises(ValueError, match="past the end wall"):
-        kind.check(load_case("solitary", ["wave.generation=initial", "wave.initial_crest=9.5"]))
+    with pytest.raises(CaseError, match="past the end wall"):
+        load_case("solitary", ["wave.generation=initial", "wave.initial_crest=9.5"])
+
+
+def test_a_wave_placed_before_a_beach_joins_the_beachs_lattice():
+    from isphflume.config import CaseError
+    from isphflume.particles import FLUID
+    from isphflume.simulation import build
+
+    sets = ["wave.generation=initial", "resolution.dx=0.04"]
+    beach = build(load_case("runup", sets))
+    still = build(load_case("runup", ["resolution.dx=0.04"]))
+    pb, ps = beach.particles, still.particles
+    fb, fs = pb.kind == FLUID, ps.kind == FLUID
+    # beyond the wave's reach the water is the beach's own lattice, particle for particle
+    from isphflume.kinds.solitary import initial_crest, wave_of
+
+    case = load_case("runup", sets)
+    reach = initial_crest(case) + 4.0 * 0.2 / wave_of(case).alpha  # where its columns end
+    far_b = np.sort(np.round(pb.x[fb & (pb.x > 4.0)] * 1e6) + 1e-3 * pb.z[fb & (pb.x > 4.0)])
+    far_s = np.sort(np.round(ps.x[fs & (ps.x > 4.0)] * 1e6) + 1e-3 * ps.z[fs & (ps.x > 4.0)])
+    assert reach < 4.0 and np.array_equal(far_b, far_s)
+    # the wave adds its volume (one column of h dx per h dx of it) and moves; the still doesn't
+    assert fb.sum() > fs.sum()
+    assert np.abs(pb.u[fb]).max() > 0.3 and np.abs(ps.u[fs]).max() == 0.0
+    with pytest.raises(CaseError, match="level at z = 0 under the wave"):
+        load_case("runup", [*sets, "wave.initial_crest=4.5"])

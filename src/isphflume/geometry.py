@@ -307,7 +307,13 @@ def wall_normals(particles: Particles) -> tuple[np.ndarray, np.ndarray]:
 
 
 def bed_flume(
-    profile: np.ndarray, height: float, depth: float, dx: float, layers: int = 3
+    profile: np.ndarray,
+    height: float,
+    depth: float,
+    dx: float,
+    layers: int = 3,
+    eta=None,
+    join: float = 0.0,
 ) -> Particles:
     """A flume over the piecewise-linear bed ``profile`` ([[0, 0], ..., [L, z_L]], m), walls
     ``height`` tall at x = 0 (the piston paddle: its wall particles and their dummies are
@@ -316,7 +322,9 @@ def bed_flume(
     the wetted area to within a cell a column.  (Keeping only centres dx/2 or more above the
     line, as the flat bed's first row is, leaves voids up to dx deep over a slope: fluid
     there was taken for free surface, and still water over a 1:10 slope up to a level shelf
-    ran at 0.32 m/s within 1.4 s at dx = 0.04, against 1.5e-4 m/s with every wet cell.)"""
+    ran at 0.32 m/s within 1.4 s at dx = 0.04, against 1.5e-4 m/s with every wet cell.)
+    With ``eta`` (a function of x, m), the water left of ``join`` (m, a whole number of
+    dx, over a level bed at z = 0) carries that wave (:func:`wave_columns`)."""
     profile = np.asarray(profile, dtype=float)
     length = float(profile[-1, 0])
     nl = _cells(length, dx, "flume length")
@@ -337,6 +345,12 @@ def bed_flume(
     last = order[np.r_[starts[1:], True]]
     first = first[first != last]  # a column of one particle keeps it at the surface's row
     fz[first] = bed[first] + 0.5 * (fz[first] - bed[first] + 0.5 * dx)
+    if eta is not None:
+        if np.any(bed_elevation(profile, np.array([0.0, join])) != 0.0):
+            raise ValueError(f"a wave placed on the bed needs it level at z = 0 up to {join:g} m")
+        cx, cz = wave_columns(depth, _cells(join, dx, "the wave's reach") * dx, dx, eta)
+        beyond = fx > join
+        fx, fz = np.concatenate([cx, fx[beyond]]), np.concatenate([cz, fz[beyond]])
     return assemble_particles(fx, fz, wx, wz, wk, wl, segment == 0)
 
 

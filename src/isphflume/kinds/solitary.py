@@ -77,7 +77,8 @@ class Wave(Section):
         description="how the wave gets into the flume: paddle (Goring's piston, as the"
         " paper) or initial (placed at t = 0 with its crest at wave.initial_crest, its"
         " surface eta and its velocity u, w: the lattice's columns stretched by"
-        " (h + eta)/h, geometry.wave_columns; the paddle stays still; a flat bed only)",
+        " (h + eta)/h, geometry.wave_columns; the paddle stays still; the bed level under"
+        " the wave)",
     )
     initial_crest: float = Field(
         0.0,
@@ -155,6 +156,21 @@ def initial_crest(case: Case) -> float:
         return case.wave.initial_crest
     h = case.flume.depth
     return max(5.0 * h, 4.0 * h / wave_of(case).alpha)
+
+
+def _wave_reach(case: Case) -> float:
+    """Where a placed wave's columns end, m: its front 4 h/alpha ahead of the crest (where
+    eta ~ 1e-3 H), up to the next whole dx."""
+    dx = case.resolution.dx
+    front = initial_crest(case) + 4.0 * case.flume.depth / wave_of(case).alpha
+    return math.ceil(front / dx - 1e-9) * dx
+
+
+def _carry(pa, target, x0: float) -> None:
+    """Give every fluid particle the placed wave's velocity (m/s), crest at x0 (m)."""
+    fluid = pa.kind == FLUID
+    pa.u[fluid] = target.u(pa.x[fluid], pa.z[fluid], 0.0, x0)
+    pa.w[fluid] = target.w(pa.x[fluid], pa.z[fluid], 0.0, x0)
 
 
 def paddle_of(case: Case):
@@ -269,17 +285,22 @@ class Solitary(Kind):
                 " iterations are not converged here"
             )
         if case.wave.generation == "initial":
-            if not case.bed.flat:
-                raise ValueError(
-                    'wave.generation = "initial" needs a flat bed (no bed.profile or'
-                    " bed.slope): the wave's columns stand on z = 0"
-                )
             x0, reach = initial_crest(case), 4.0 * f.depth / wave_of(case).alpha
             if x0 + reach >= channel:
                 raise ValueError(
                     f"wave.initial_crest = {x0:.4g} m puts the wave's front (4 h/alpha ="
                     f" {reach:.3g} m ahead of the crest) past the end wall at {channel:g} m"
                 )
+            if not case.bed.flat:
+                profile = bed_profile(case.bed, _channel(case)[0])
+                join = _wave_reach(case)
+                level = profile[profile[:, 0] <= join + 1e-12, 1]
+                if np.any(level != 0.0) or np.interp(join, profile[:, 0], profile[:, 1]) != 0:
+                    raise ValueError(
+                        f'wave.generation = "initial" needs the bed level at z = 0 under the'
+                        f" wave, up to its front at {join:.4g} m (4 h/alpha ahead of"
+                        f" wave.initial_crest = {x0:.4g} m): move the crest or the bed's toe"
+                    )
         if f.absorber_wavelengths > 0:
             zone = self._absorber_length(case)
             if zone >= 0.5 * channel:
@@ -323,9 +344,7 @@ class Solitary(Kind):
                 r.dummy_layers,
                 eta=lambda x: target.eta(x, 0.0, x0),
             )
-            fluid = pa.kind == FLUID
-            pa.u[fluid] = target.u(pa.x[fluid], pa.z[fluid], 0.0, x0)
-            pa.w[fluid] = target.w(pa.x[fluid], pa.z[fluid], 0.0, x0)
+            _carry(pa, target, x0)
             return pa
         if case.bed.flat:
             return solitary_flume(
@@ -333,6 +352,19 @@ class Solitary(Kind):
             )
         length, height = _channel(case)
         profile = bed_profile(case.bed, length)
+        if case.wave.generation == "initial":
+            target, x0 = target_of(case), initial_crest(case)
+            pa = bed_flume(
+                profile,
+                height,
+                f.depth,
+                r.dx,
+                r.dummy_layers,
+                eta=lambda x: target.eta(x, 0.0, x0),
+                join=_wave_reach(case),
+            )
+            _carry(pa, target, x0)
+            return pa
         return bed_flume(profile, height, f.depth, r.dx, r.dummy_layers)
 
     def paddle(self, case: Case):
