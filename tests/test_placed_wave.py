@@ -136,3 +136,15 @@ def test_a_wave_placed_before_a_beach_joins_the_beachs_lattice():
     assert np.abs(pb.u[fb]).max() > 0.3 and np.abs(ps.u[fs]).max() == 0.0
     with pytest.raises(CaseError, match="level at z = 0 under the wave"):
         load_case("runup", [*sets, "wave.initial_crest=4.5"])
+
+
+def test_a_station_behind_the_placed_crest_is_not_read():
+    # its first reading would be the prescribed initial flow, not the flume's
+    from isphflume.diagnostics.solitary_probe import SolitaryProbe
+    from isphflume.simulation import build
+
+    case = load_case("solitary", [*SETS, "measure.profile_stations=[1.0, 3.0]"])
+    probe = SolitaryProbe(case, build(case))
+    assert probe._behind == {"1"}
+    probe._profiles(0.0, 3.5)  # the crest beyond both stations at t = 0
+    assert set(probe.velocity) == {"3"}

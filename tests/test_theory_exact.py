@@ -112,7 +112,8 @@ def test_a_point_above_the_surface_takes_the_surface_velocity(wave):
     x = 0.1
     top = wave.depth + float(wave.eta(x))
     u_hi, w_hi = float(wave.u(x, top + 0.004)), float(wave.w(x, top + 0.004))
-    assert float(wave.u(x, top + 0.001)) == u_hi and float(wave.w(x, top + 0.001)) == w_hi
+    assert float(wave.u(x, top + 0.001)) == pytest.approx(u_hi, rel=1e-12)
+    assert float(wave.w(x, top + 0.001)) == pytest.approx(w_hi, rel=1e-12)
     assert float(wave.u(x, top)) == pytest.approx(u_hi, rel=1e-5)  # the spline's top
     # and w on the surface is its kinematic value, w = (u - c) d eta/dx
     w_kinematic = (u_hi - wave.celerity) * float(wave.eta_slope(x))
@@ -131,3 +132,17 @@ def test_grimshaws_velocity_approaches_the_exact_one_as_eps_falls():
     assert errors[0] < 0.002
     assert 0.02 < errors[1] < 0.05  # 0.032: the floor the 0.03 target sat on
     assert errors[1] / errors[0] > 15.0
+
+
+def test_the_flow_takes_inputs_of_any_shape(wave):
+    from isphflume.theory.exact import conformal_map
+
+    z = np.linspace(0.01, 0.2, 5)
+    u_col, w_col = wave.velocity(0.1, z)
+    assert u_col.shape == z.shape
+    np.testing.assert_allclose(u_col, wave.u(np.full(5, 0.1), z), rtol=1e-12)
+    np.testing.assert_allclose(w_col, wave.w(0.1, z), rtol=1e-12)
+    u2, _ = wave.velocity(np.array([[0.1], [0.2]]), z[None, :])
+    assert u2.shape == (2, 5)
+    u_nd, _ = conformal_map(0.3).velocity(0.5, np.linspace(-0.9, 0.0, 4))  # scalar x
+    assert u_nd.shape == (4,)

@@ -126,10 +126,12 @@ def wave_columns(depth: float, length: float, dx: float, eta) -> tuple[np.ndarra
     """Still water of ``depth`` h with a wave eta(x) (m, a function of x in m) on it, from
     x = 0 to ``length`` (m): the rest lattice's columns as the wave carries them.  Each
     column keeps its N = h/dx particles, compressed horizontally and stretched vertically by
-    (h + eta)/h, so each particle keeps its area dx^2: the column whose rest position is X
+    (h + eta)/h, so each particle keeps its area: the column whose rest position is X
     stands where the water left of it has the volume h X, x + int_0^x eta / h = X (the
-    wave adds its volume; the water beyond it is the lattice at rest).  Its particles sit
-    at z = (k + 1/2) dx (h + eta)/h, as a long wave's vertical stretch puts them."""
+    wave adds its volume; away from it the columns stand at rest).  The rest positions are
+    spaced s = (length + V/h)/M for the whole number M of columns nearest to that over dx,
+    so s is dx to within dx/(2 M) and each particle's area dx s.  Its particles sit at
+    z = (k + 1/2) dx (h + eta)/h, as a long wave's vertical stretch puts them."""
     n_layers = _cells(depth, dx, "flume.depth")
     x = np.linspace(0.0, length, int(np.ceil(20.0 * length / dx)) + 1)  # dx/20 apart
     e = np.asarray(eta(x), dtype=float)
@@ -346,7 +348,8 @@ def bed_flume(
     first = first[first != last]  # a column of one particle keeps it at the surface's row
     fz[first] = bed[first] + 0.5 * (fz[first] - bed[first] + 0.5 * dx)
     if eta is not None:
-        if np.any(bed_elevation(profile, np.array([0.0, join])) != 0.0):
+        under = np.concatenate(([0.0, join], profile[profile[:, 0] <= join, 0]))
+        if np.any(bed_elevation(profile, under) != 0.0):
             raise ValueError(f"a wave placed on the bed needs it level at z = 0 up to {join:g} m")
         cx, cz = wave_columns(depth, _cells(join, dx, "the wave's reach") * dx, dx, eta)
         beyond = fx > join

@@ -126,6 +126,7 @@ def _end_wall_section(wall: Any, h: str) -> str:
         ("peak force per unit width (largest sample)", "N/m", wall.get("force_max")),
         ("at t", "s", wall.get("t_force_max")),
         ("peak force, between the samples", "N/m", wall.get("force_peak")),
+        ("at t", "s", wall.get("t_force_peak")),
         ("still water's force rho g d^2/2", "N/m", wall.get("force_still")),
         ("peak run-up above the still level (largest sample)", "m", wall.get("runup_max")),
         ("at t", "s", wall.get("t_runup_max")),

@@ -73,6 +73,14 @@ class SolitaryProbe(Probe):
         # travelled two half-widths (h/alpha); a paddle's wave when the paddle stops
         placed = case.wave.generation == "initial"
         self.profile_time = 0.0 if placed else case.measure.profile_time
+        # a placed wave's profile at a station its crest starts beyond would be the
+        # prescribed initial flow: such stations are not read
+        self._behind = set()
+        if placed:
+            from ..kinds.solitary import initial_crest
+
+            x0 = initial_crest(case)
+            self._behind = {f"{xs:g}" for xs in case.measure.profile_stations if xs <= x0}
         self.formation_time = (
             2.0 * self.depth / (self.wave.alpha * self.wave.celerity)
             if placed
@@ -153,7 +161,11 @@ class SolitaryProbe(Probe):
         exact wave there."""
         if t < self.profile_time - 1e-9:
             return
-        todo = [xs for xs in self.case.measure.profile_stations if f"{xs:g}" not in self.velocity]
+        todo = [
+            xs
+            for xs in self.case.measure.profile_stations
+            if f"{xs:g}" not in self.velocity and f"{xs:g}" not in self._behind
+        ]
         if not todo:
             return
         pa, f = self.flume.particles, self.flume.fluid
@@ -370,7 +382,7 @@ class SolitaryProbe(Probe):
         if image:
             eta = eta + exact.eta(2.0 * self.length - self.x_grid, 0.0, x_crest)
         width = self.depth / max(self.wave.alpha, 1e-6)
-        ok = self.x_grid > x_crest - 3.0 * width  # as the flume: away from the paddle
+        ok = self.x_grid > x_crest - 3.0 * width  # the fit reads within a width of the crest
         _, height = self.dg.crest_fit(self.x_grid[ok], eta[ok], width)
         return _finite(height / exact.height)
 

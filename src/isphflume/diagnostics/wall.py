@@ -27,8 +27,8 @@ __all__ = ["EndWallProbe", "end_wall_particles", "peak", "wall_force", "wall_top
 
 def peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     """(t, y) of the peak of a sampled history: the parabola through the largest sample
-    and its two neighbours (the sample itself at either end, or where they do not make a
-    peak).  A diagnostics interval of 0.05 s reads the paper's run-up on the wall 0.5 %
+    and its two neighbours, for samples equally spaced in t (the largest sample itself at
+    either end, on unequal spacing, or where the three do not make a peak).  A diagnostics interval of 0.05 s reads the paper's run-up on the wall 0.5 %
     below the parabola's peak."""
     j = int(np.argmax(y))
     if 0 < j < y.size - 1:

@@ -84,8 +84,8 @@ class Wave(Section):
         0.0,
         ge=0,
         description="with generation = initial: the crest's x at t = 0, m from the paddle;"
-        " 0: max(5 h, 4 h/alpha), where the wave's front has fallen to about 1e-3 H at the"
-        " paddle",
+        " 0: max(5 h, 4 h/alpha), where the wave's tail has fallen to about 1e-3 H at the"
+        " paddle; profile stations behind it are not read",
     )
 
 
@@ -169,8 +169,11 @@ def _wave_reach(case: Case) -> float:
 def _carry(pa, target, x0: float) -> None:
     """Give every fluid particle the placed wave's velocity (m/s), crest at x0 (m)."""
     fluid = pa.kind == FLUID
-    pa.u[fluid] = target.u(pa.x[fluid], pa.z[fluid], 0.0, x0)
-    pa.w[fluid] = target.w(pa.x[fluid], pa.z[fluid], 0.0, x0)
+    x, z = pa.x[fluid], pa.z[fluid]
+    if hasattr(target, "velocity"):  # the exact wave: u and w from one map inversion
+        pa.u[fluid], pa.w[fluid] = target.velocity(x, z, 0.0, x0)
+    else:
+        pa.u[fluid], pa.w[fluid] = target.u(x, z, 0.0, x0), target.w(x, z, 0.0, x0)
 
 
 def paddle_of(case: Case):

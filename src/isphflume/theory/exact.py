@@ -192,7 +192,8 @@ class ConformalMap:
         k = 2.0 * np.pi * np.fft.fftfreq(modes, d=solver.dxi)
         a = np.fft.fft(eta) / modes * np.exp(-1j * k * solver.xi[0])  # eta = sum a_k e^{ik xi}
         self.mean = float(a[0].real)
-        keep = (k != 0) & (np.abs(a) > 1e-18 * np.abs(a).max())
+        # the modes above round-off (the rest are the FFT's noise: 928 of 4096 at eps = 0.3)
+        keep = (k != 0) & (np.abs(a) > 1e-15 * np.abs(a).max())
         self.k, self.a = k[keep], a[keep]
         # the surface x(xi), to start Newton from
         x = _surface_x(solver, eta)
@@ -227,8 +228,9 @@ class ConformalMap:
         A point above the surface goes to the surface point of the same x."""
         x = np.asarray(x, dtype=float).ravel()
         y = np.asarray(y, dtype=float).ravel()
-        top = self.surface(x)
-        zeta = np.interp(x, self._x_top, self._xi) + 1j * ((y + 1.0) / (1.0 + top) - 1.0)
+        stretch = 1.0 + self.surface(x)
+        sigma = np.clip((y + 1.0) / stretch - 1.0, -1.0, 0.0)
+        zeta = np.interp(x, self._x_top, self._xi) + 1j * sigma
         target = x + 1j * y
         for _ in range(50):
             z, dz = self.z(zeta)
@@ -245,9 +247,9 @@ class ConformalMap:
     def velocity(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Lab-frame (u, w) / sqrt(g h) at (x, y) / h: crest at x = 0, still level y = 0,
         bed y = -1.  A point above the surface takes the surface's velocity at its x."""
-        x = np.asarray(x, dtype=float)
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         shape = x.shape
-        y = np.maximum(np.broadcast_to(np.asarray(y, dtype=float), shape), -1.0)
+        y = np.maximum(y, -1.0)
         _, dz = self.z(self.preimage(x, y))
         v = self.froude - self.froude / dz
         return v.real.reshape(shape), (-v.imag).reshape(shape)
@@ -327,14 +329,23 @@ class ExactSolitaryWave(WaveScales):
         """Vertical fluid velocity (m/s), as :meth:`u`."""
         return self._velocity(x, z, t, x0)[1]
 
-    def _velocity(self, x, z, t, x0) -> tuple[np.ndarray, np.ndarray]:
+    def velocity(
+        self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(u, w) (m/s) together, as :meth:`u` and :meth:`w` (one inversion of the map)."""
         X = np.asarray(self._local(x, t, x0)) / self.depth
         Z = np.asarray(z, dtype=float) / self.depth - 1.0
         X, Z = np.broadcast_arrays(X, Z)
-        far = np.abs(X) >= self._x_max / self.depth
-        u, w = conformal_map(float(self.epsilon)).velocity(np.where(far, 0.0, X), Z)
-        scale = self.shallow_water_speed
-        return np.where(far, 0.0, u * scale), np.where(far, 0.0, w * scale)
+        u, w = np.zeros(X.shape), np.zeros(X.shape)
+        # beyond the computed domain the wave is below 1e-15 h: at rest
+        near = np.abs(X) < self._x_max / self.depth
+        if near.any():
+            un, wn = conformal_map(float(self.epsilon)).velocity(X[near], Z[near])
+            u[near], w[near] = un * self.shallow_water_speed, wn * self.shallow_water_speed
+        return u, w
+
+    def _velocity(self, x, z, t, x0) -> tuple[np.ndarray, np.ndarray]:
+        return self.velocity(x, z, t, x0)
 
     def volume(self, x_min: float = -np.inf, x_max: float = np.inf) -> float:
         """Excess volume per unit width int eta dx (m^2), crest at x = 0."""
