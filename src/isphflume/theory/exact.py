@@ -323,11 +323,11 @@ class ExactSolitaryWave(WaveScales):
         """Horizontal fluid velocity (m/s) at x (m), height z above the bed (m), time t (s),
         crest at x0 + C t: the exact flow (:class:`ConformalMap`); a point above the
         surface takes the surface's velocity."""
-        return self._velocity(x, z, t, x0)[0]
+        return self.velocity(x, z, t, x0)[0]
 
     def w(self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0) -> np.ndarray:
         """Vertical fluid velocity (m/s), as :meth:`u`."""
-        return self._velocity(x, z, t, x0)[1]
+        return self.velocity(x, z, t, x0)[1]
 
     def velocity(
         self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0
@@ -343,9 +343,6 @@ class ExactSolitaryWave(WaveScales):
             un, wn = conformal_map(float(self.epsilon)).velocity(X[near], Z[near])
             u[near], w[near] = un * self.shallow_water_speed, wn * self.shallow_water_speed
         return u, w
-
-    def _velocity(self, x, z, t, x0) -> tuple[np.ndarray, np.ndarray]:
-        return self.velocity(x, z, t, x0)
 
     def volume(self, x_min: float = -np.inf, x_max: float = np.inf) -> float:
         """Excess volume per unit width int eta dx (m^2), crest at x = 0."""
