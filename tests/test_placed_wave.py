@@ -4,7 +4,6 @@ paddle still; the wave keeps its height and relaxes towards the exact wave's flo
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
@@ -63,13 +62,9 @@ SETS = [
 
 
 @pytest.fixture(scope="module")
-def summary(tmp_path_factory):
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        return run(load_case("solitary", SETS), tmp_path_factory.mktemp("placed"))
-    finally:
-        numba.set_num_threads(threads)
+def summary(tmp_path_factory, one_numba_thread):
+    # one thread: small arrays (conftest.one_numba_thread)
+    return run(load_case("solitary", SETS), tmp_path_factory.mktemp("placed"))
 
 
 def test_the_placed_wave_keeps_its_height(summary):

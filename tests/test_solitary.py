@@ -9,7 +9,6 @@ each assertion; the paper's resolution is a validation run, not a test.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
@@ -29,13 +28,9 @@ SETS = [
 
 
 @pytest.fixture(scope="module")
-def summary(tmp_path_factory):
-    threads = numba.get_num_threads()
-    numba.set_num_threads(1)  # small arrays: one thread is faster than two here
-    try:
-        return run(load_case("solitary", SETS), tmp_path_factory.mktemp("solitary"))
-    finally:
-        numba.set_num_threads(threads)
+def summary(tmp_path_factory, one_numba_thread):
+    # one thread: small arrays (conftest.one_numba_thread)
+    return run(load_case("solitary", SETS), tmp_path_factory.mktemp("solitary"))
 
 
 def test_wave_forms_where_theory_puts_it(summary):

@@ -11,6 +11,7 @@ Units: m, s, m/s.
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -178,7 +179,7 @@ class SolitaryProbe(Probe):
             err_u, err_w = self.dg.velocity_profile_error(z, u, w, self.wave, xs, 0.0, xc)
             # and against the exact wave (theory.exact.ConformalMap) at the same crest:
             # Grimshaw's series itself is 0.03 of u_max off it at eps = 0.3, 0.2 at 0.6
-            exact = self._exact_wave()
+            exact = self._exact
             err_u_exact, err_w_exact = (
                 self.dg.velocity_profile_error(z, u, w, exact, xs, 0.0, xc)
                 if exact is not None
@@ -353,19 +354,16 @@ class SolitaryProbe(Probe):
                 )
         return out
 
-    def _exact_wave(self):
+    @functools.cached_property
+    def _exact(self):
         """The exact solitary wave of the case's height (theory.exact.ExactSolitaryWave),
         built once; None outside eps = (0, 0.75]."""
-        if not hasattr(self, "_exact"):
-            from ..theory.exact import ExactSolitaryWave
+        from ..theory.exact import ExactSolitaryWave
 
-            try:
-                self._exact = ExactSolitaryWave(
-                    self.depth, self.case.wave.epsilon, self.case.fluid.gravity
-                )
-            except (ValueError, RuntimeError):
-                self._exact = None
-        return self._exact
+        try:
+            return ExactSolitaryWave(self.depth, self.case.wave.epsilon, self.case.fluid.gravity)
+        except (ValueError, RuntimeError):
+            return None
 
     def _exact_reading(self, x_crest: float | None = None, image: bool = False) -> float | None:
         """What :meth:`_crest` reads, over H, on the exact solitary wave of the case's
@@ -373,7 +371,7 @@ class SolitaryProbe(Probe):
         at ``x_crest`` (m) and, with ``image``, plus its mirror image in the end wall at
         x = L, eta(x) + eta(2 L - x): the wave and its reflection superposed, as a lossless
         wall reflects a wave to first order in the overlap.  None outside eps = (0, 0.75]."""
-        exact = self._exact_wave()
+        exact = self._exact
         if exact is None:
             return None
         if x_crest is None:

@@ -13,19 +13,17 @@ of the paper per run, 12 and 13 per sweep over eps; netCDF: ``gauges.nc`` and
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import Field, ValidationInfo, field_validator
 
 from ..bathymetry import Bed, bed_profile, check_profile
-from ..config import Section
 from ..diagnostics.solitary_probe import DECAY_WINDOW
 from ..particles import FLUID
 from . import register
 from .base import Kind, Probe, Probes
+from .solitary_settings import Flume, Measure, Wave
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -36,97 +34,6 @@ if TYPE_CHECKING:
     from ..theory.solitary import SolitaryWave
 
 __all__ = ["Flume", "Measure", "SOLITARY_COLUMNS", "Solitary", "Wave", "wave_of"]
-
-
-class Flume(Section):
-    """The wave channel: a piston paddle at x = 0, a vertical wall at its far end."""
-
-    depth: float = Field(0.2, gt=0, description="still water depth h, m")
-    length_factor: float = Field(50.0, gt=2, description="channel length / h")
-    height_factor: float = Field(2.0, gt=1, description="wall height / h")
-    absorber_wavelengths: float = Field(
-        0.0,
-        ge=0,
-        description="length of a damping zone before the end wall, in the target wave's"
-        " effective wavelengths 2 pi h / alpha (isphflume.absorber; 0: none, the wall"
-        " reflects the wave)",
-    )
-
-
-class Wave(Section):
-    """The target solitary wave, made by Goring's piston paddle or placed in the flume."""
-
-    epsilon: float = Field(0.3, gt=0, le=0.78, description="H/h")
-    order: Literal[1, 3] = Field(
-        3, description="theory of the target wave: 3 (Grimshaw) or 1 (Boussinesq)"
-    )
-    start_fraction: float = Field(
-        0.002, gt=0, lt=0.5, description="paddle starts where eta = this fraction of H"
-    )
-    paddle: Literal["theory", "exact"] = Field(
-        "theory",
-        description="the wave Goring's paddle follows (or, with generation = initial, the"
-        " wave placed in the flume): theory (wave.order's, Grimshaw's at"
-        " 3, as the paper) or exact (the exact solitary wave of height eps h,"
-        " theory.exact: Grimshaw's series sweeps 0.6 % less volume at eps = 0.3 and 3.3 %"
-        " less at 0.6, the volume of exact waves 1.2 % and 7.9 % lower); the flume is"
-        " compared with wave.order's theory either way",
-    )
-    generation: Literal["paddle", "initial"] = Field(
-        "paddle",
-        description="how the wave gets into the flume: paddle (Goring's piston, as the"
-        " paper) or initial (placed at t = 0 with its crest at wave.initial_crest, its"
-        " surface eta and its velocity u, w: the lattice's columns stretched by"
-        " (h + eta)/h, geometry.wave_columns; the paddle stays still; the bed level under"
-        " the wave)",
-    )
-    initial_crest: float = Field(
-        0.0,
-        ge=0,
-        description="with generation = initial: the crest's x at t = 0, m from the paddle;"
-        " 0: max(5 h, 4 h/alpha), where the wave's tail has fallen to about 1e-3 H at the"
-        " paddle; profile stations behind it are not read",
-    )
-
-
-class Measure(Section):
-    """What the solitary-wave case records besides the fields (gauges, snapshots, profiles)."""
-
-    gauges: list[float] = Field(
-        [2.0, 4.0, 6.0, 8.0],
-        description="wave-gauge positions, m from the paddle's initial position (ascending)",
-    )
-    snapshot_times: list[float] = Field(
-        [1.0, 3.0, 5.0], description="times of the free-surface snapshots, s (ascending)"
-    )
-    profile_stations: list[float] = Field(
-        [2.0, 3.0],
-        description="velocity-profile stations, m from the paddle's initial position (ascending)",
-    )
-    profile_time: float = Field(
-        1.5,
-        gt=0,
-        description="velocity profiles are taken when the crest reaches each station,"
-        " not before this time, s (with the paddle; a placed wave's from t = 0)",
-    )
-    reflection_cutoff: bool = Field(
-        True,
-        description="end the crest's celerity fit and height-since-formation series when the"
-        " crest first comes within two half-widths (h/alpha) of the far wall",
-    )
-
-    @field_validator("gauges", "snapshot_times", "profile_stations")
-    @classmethod
-    def _ascending(cls, values: list[float], info: ValidationInfo) -> list[float]:
-        # entries are finite already (allow_inf_nan=False reaches list items)
-        if info.field_name == "snapshot_times":
-            if any(v <= 0 for v in values):
-                raise ValueError("every entry must be > 0 s")
-        elif any(v < 0 for v in values):
-            raise ValueError("every entry must be >= 0 m")
-        if any(b <= a for a, b in zip(values, values[1:], strict=False)):
-            raise ValueError("entries must be strictly ascending")
-        return values
 
 
 def wave_of(case: Case) -> SolitaryWave:
@@ -169,11 +76,7 @@ def _wave_reach(case: Case) -> float:
 def _carry(pa, target, x0: float) -> None:
     """Give every fluid particle the placed wave's velocity (m/s), crest at x0 (m)."""
     fluid = pa.kind == FLUID
-    x, z = pa.x[fluid], pa.z[fluid]
-    if hasattr(target, "velocity"):  # the exact wave: u and w from one map inversion
-        pa.u[fluid], pa.w[fluid] = target.velocity(x, z, 0.0, x0)
-    else:
-        pa.u[fluid], pa.w[fluid] = target.u(x, z, 0.0, x0), target.w(x, z, 0.0, x0)
+    pa.u[fluid], pa.w[fluid] = target.velocity(pa.x[fluid], pa.z[fluid], 0.0, x0)
 
 
 def paddle_of(case: Case):
@@ -447,10 +350,14 @@ class Solitary(Kind):
         return sweep_figures(specs, rows, folder, theory_numbers, window)
 
     def sweep_report(self, rows, html) -> str:
-        return _sweep_errors(rows, html)
+        from .solitary_outputs import sweep_errors
+
+        return sweep_errors(rows, html)
 
     def report(self, folder: Path, summary: dict[str, Any], html) -> str:
-        return _report(folder, summary, html)
+        from .solitary_outputs import report
+
+        return report(folder, summary, html)
 
     # ------------------------------------------------------------------ a finished run
     records = ("gauges", "crest")
@@ -496,9 +403,11 @@ class Solitary(Kind):
     ) -> dict[str, xr.Dataset | None]:
         """``gauges``: eta at the gauges beside the target wave's, and the paddle's
         displacement (m); ``crest``: the crest track beside the target wave's (m)."""
+        from .solitary_outputs import crest_dataset, gauges_dataset
+
         return {
-            "gauges": _gauges_dataset(folder, case, attrs),
-            "crest": _crest_dataset(case, summary, attrs),
+            "gauges": gauges_dataset(folder, case, attrs),
+            "crest": crest_dataset(case, summary, attrs),
         }
 
     def surface_depth(self, case: Case) -> float:
@@ -518,287 +427,6 @@ class Solitary(Kind):
         paddle = paddle_of(case)
         eta = wave.eta(x, t, x0=paddle.x0)
         return {"eta_theory": (eta, {"units": "m", "long_name": "target solitary wave"})}
-
-
-def _gauges_dataset(folder: Path, case: Case, attrs: dict[str, Any]) -> xr.Dataset | None:
-    """gauges.nc from ``gauges.csv``: eta(gauge, time) and the target wave's there (m), the
-    paddle displacement (m); None without the file or with one of other gauges."""
-    import xarray as xr
-
-    from ..output.netcdf import TIME_ATTRS, variable
-
-    path = folder / "gauges.csv"
-    if not path.is_file():
-        return None
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    gauges = np.asarray(case.measure.gauges, dtype=float)
-    if data.size == 0 or data.shape[1] != 4 + gauges.size:
-        return None
-    t = data[:, 0]
-    wave = wave_of(case)
-    paddle = paddle_of(case)
-    x0 = paddle.x0  # the target wave's crest at t = 0, m
-    theory = np.array([wave.eta(xg, t, x0=x0) for xg in gauges])
-    ds = xr.Dataset(
-        {
-            "eta": variable(
-                ("gauge", "time"),
-                data[:, 4:].T,
-                "m",
-                "free-surface elevation above still water at the gauge",
-            ),
-            "eta_theory": variable(
-                ("gauge", "time"),
-                theory,
-                "m",
-                f"{'Grimshaw third' if case.wave.order == 3 else 'first'}-order"
-                " solitary wave generated by Goring's paddle, at the gauge",
-            ),
-            "paddle_displacement": variable(
-                ("time",), data[:, 1], "m", "piston paddle displacement from its rest position"
-            ),
-        },  # fmt: skip
-        coords={
-            "time": ("time", t, TIME_ATTRS),
-            "gauge": (
-                "gauge",
-                gauges,
-                {
-                    "units": "m",
-                    "axis": "X",
-                    "long_name": "gauge position, x from the paddle's rest position",
-                },
-            ),
-        },  # fmt: skip
-        attrs={**attrs, "featureType": "timeSeries"},
-    )
-    ds["eta"].attrs["method"] = "highest fluid particle within dx of the gauge, + dx/2, - depth"
-    return ds
-
-
-def _crest_dataset(case: Case, summary: dict[str, Any], attrs: dict[str, Any]) -> xr.Dataset | None:
-    """crest.nc from ``summary.json``'s crest track: x and height of the crest against the
-    target wave's (m), its H (m) and C (m/s); None when the run tracked no crest."""
-    import xarray as xr
-
-    from ..output.netcdf import TIME_ATTRS, variable
-
-    rows = np.asarray(summary.get("crest") or [], dtype=float)
-    theory = summary.get("theory") or {}
-    if rows.ndim != 2 or rows.shape[0] == 0:
-        return None
-    paddle = paddle_of(case)
-    t = rows[:, 0]
-    ds = xr.Dataset(
-        {
-            "x_crest": variable(
-                ("time",), rows[:, 1], "m", "crest position (sech^2 fitted over the half-width)"
-            ),
-            "eta_crest": variable(("time",), rows[:, 2], "m", "crest height above still water"),
-            "x_crest_theory": variable(
-                ("time",),
-                paddle.crest_position(t),
-                "m",
-                "crest position of the target wave, C (t - t_c)",
-            ),
-            "height_theory": (
-                (),
-                float(theory.get("height", np.nan)),
-                {"units": "m", "long_name": "target wave height H"},
-            ),
-            "celerity_theory": (
-                (),
-                float(theory.get("celerity", np.nan)),
-                {"units": "m s-1", "long_name": "target wave celerity C"},
-            ),
-        },  # fmt: skip
-        coords={"time": ("time", t, TIME_ATTRS)},
-        attrs={**attrs, "featureType": "timeSeries"},
-    )
-    measured = summary.get("measured") or {}
-    if isinstance(measured.get("celerity"), float):
-        ds.attrs["celerity_measured_m_s"] = measured["celerity"]
-    return ds
-
-
-def _flume_numbers(folder: Path, summary: dict[str, Any]) -> dict[str, float]:
-    """The flume's peak paddle velocity, Froude number and tail decay, or {} if the case
-    cannot be read (see diagnostics.solitary_probe.flume_measurements)."""
-    try:
-        from ..config import load_case
-        from ..diagnostics.solitary_probe import flume_measurements
-
-        return flume_measurements(summary, load_case(folder / "case.toml"))
-    except Exception:
-        return {}
-
-
-def _report(folder: Path, summary: dict[str, Any], html) -> str:
-    theory = summary.get("theory") or {}
-    measured = summary.get("measured") or {}
-    parts = ["<h3>Theory (Grimshaw wave, Goring paddle)</h3>"]
-    parts.append(
-        html.table(
-            ["quantity", "unit", "value"],
-            [(label, unit, theory.get(k)) for k, label, unit in THEORY_KEYS if k in theory],
-            text_cols=2,
-        )
-    )
-    flume = _flume_numbers(folder, summary)
-    parts.append("<h3>Flume against theory</h3>")
-    rows = [
-        ("celerity (crest track)", "m/s", theory.get("celerity"), measured.get("celerity")),
-        ("stroke", "m", theory.get("stroke"), measured.get("stroke")),
-        (
-            "peak paddle velocity (finite differences of the recorded stroke)",
-            "m/s",
-            theory.get("paddle_velocity_max"),
-            flume.get("paddle_velocity_max"),
-        ),
-        ("Froude number", "-", theory.get("froude"), flume.get("froude")),
-        (
-            "decay coefficient, ahead of the crest (ln eta fit)",
-            "-",
-            theory.get("decay_coefficient"),
-            flume.get("decay_ahead"),
-        ),
-        (
-            "decay coefficient, behind the crest (ln eta fit)",
-            "-",
-            theory.get("decay_coefficient"),
-            flume.get("decay_behind"),
-        ),
-        (
-            "decay coefficient: the same fit of the theory profile",
-            "-",
-            theory.get("decay_coefficient"),
-            flume.get("decay_theory_fit"),
-        ),
-    ]
-    parts.append(
-        html.table(
-            ["quantity", "unit", "theory", "flume", "error (%)"],
-            [(*r, html.percent(r[3], r[2])) for r in rows],
-            text_cols=2,
-        )
-    )
-    if flume.get("decay_snapshot_t") is not None and math.isfinite(flume["decay_snapshot_t"]):
-        parts.append(
-            f"<p>Decay fits on the snapshot at t = {html.num(flume['decay_snapshot_t'])} s:"
-            f" ln eta = -beta X + c on each side of the crest, from the crest out to the"
-            f" first point below {DECAY_WINDOW['lo']:g} H, keeping"
-            f" {DECAY_WINDOW['lo']:g} H &lt; eta &lt; {DECAY_WINDOW['hi']:g} H"
-            f" (H the measured crest height, {html.num(flume.get('crest_height'))} m).</p>"
-        )
-    if "celerity_error_percent" in measured:
-        parts.append(
-            f"<p>Celerity error against theory: {html.num(measured['celerity_error_percent'])} %."
-            + (
-                f" The wave is taken as formed at t = {html.num(measured['time_of_formation'])} s,"
-                f" crest height then {html.num(measured.get('height_at_formation'))} m."
-                if measured.get("time_of_formation") is not None
-                else ""
-            )
-            + "</p>"
-        )
-    snaps = summary.get("snapshots") or {}
-    herr = measured.get("height_error_percent") or {}
-    perr = measured.get("profile_rms_error") or {}
-    times = [t for t, _ in html.sorted_by_number({**herr, **perr, **snaps})]
-    if times:
-        parts.append("<h3>Free-surface snapshots</h3>")
-        parts.append(
-            html.table(
-                [
-                    "t (s)",
-                    "crest x (m)",
-                    "crest x, theory (m)",
-                    "crest height (m)",
-                    "height error (%)",
-                    "profile RMS error (/H)",
-                ],
-                [
-                    (
-                        t,
-                        (snaps.get(t) or {}).get("x_crest"),
-                        (snaps.get(t) or {}).get("x_crest_theory"),
-                        (snaps.get(t) or {}).get("height"),
-                        herr.get(t),
-                        perr.get(t),
-                    )
-                    for t in times
-                ],
-            )
-        )
-    verr = measured.get("velocity_profile_error") or {}
-    if verr:
-        parts.append(
-            "<h3>Velocity profiles (RMS error / max |u_theory|, against Grimshaw and against"
-            " the exact wave; flux: mean u against c eta / (h + eta), exact for a wave of"
-            " permanent form)</h3>"
-        )
-        parts.append(
-            html.table(
-                [
-                    "station x (m)",
-                    "taken at t (s)",
-                    "error u",
-                    "error w",
-                    "error u, exact",
-                    "error w, exact",
-                    "flux",
-                    "flux, theory",
-                ],
-                [
-                    (
-                        x,
-                        v.get("t"),
-                        v.get("u"),
-                        v.get("w"),
-                        v.get("u_exact"),
-                        v.get("w_exact"),
-                        v.get("flux"),
-                        v.get("flux_theory"),
-                    )
-                    for x, v in html.sorted_by_number(verr)
-                ],
-            )
-        )
-    loss = measured.get("height_loss_percent") or {}
-    if loss:
-        parts.append("<h3>Crest height after formation (change from formation, %)</h3>")
-        parts.append(html.table(["t (s)", "height change (%)"], html.sorted_by_number(loss)))
-    return "\n".join(parts)
-
-
-def _sweep_errors(rows: Sequence[dict[str, str]], html) -> str:
-    """Flume against theory and against the exact values, in percent, per run."""
-    pairs = (
-        ("stroke vs theory", "flume_stroke_m", "theory_stroke_m"),
-        (
-            "peak paddle velocity vs theory",
-            "flume_paddle_velocity_max_m_s",
-            "theory_paddle_velocity_max_m_s",
-        ),
-        ("celerity vs theory", "flume_celerity_m_s", "theory_celerity_m_s"),
-        ("F vs exact", "flume_froude", "exact_froude"),
-        ("theory F vs exact", "theory_froude", "exact_froude"),
-        ("decay ahead vs exact", "flume_decay_ahead", "exact_decay_stokes"),
-        ("decay behind vs exact", "flume_decay_behind", "exact_decay_stokes"),
-        ("decay ahead vs same fit of theory", "flume_decay_ahead", "theory_decay_ln_fit"),
-        ("decay behind vs same fit of theory", "flume_decay_behind", "theory_decay_ln_fit"),
-    )
-    if not rows or "flume_froude" not in rows[0]:
-        return ""
-    body = [
-        (
-            r.get("name", ""),
-            r.get("status", ""),
-            *(html.percent(html.f(r.get(a)), html.f(r.get(b))) for _, a, b in pairs),
-        )
-        for r in rows
-    ]
-    return "<h2>Errors (%)</h2>" + html.table(["run", "status", *(p[0] for p in pairs)], body, 2)
 
 
 register(Solitary())

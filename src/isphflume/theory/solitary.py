@@ -301,6 +301,12 @@ class SolitaryWave(WaveScales):
         )
         return self.shallow_water_speed * u_nd
 
+    def velocity(
+        self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(u, w) (m/s): :meth:`u` and :meth:`w` together, as the exact wave gives them."""
+        return self.u(x, z, t, x0), self.w(x, z, t, x0)
+
     def w(self, x: ArrayLike, z: ArrayLike, t: ArrayLike = 0.0, x0: float = 0.0) -> np.ndarray:
         """Vertical fluid velocity (m/s) at x (m), height z above the bed (m), time t (s).
 
