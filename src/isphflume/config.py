@@ -73,7 +73,16 @@ class Resolution(Section):
 
 class Time(Section):
     end: float = Field(1.0, gt=0, description="simulated end time, s")
-    cfl: float = Field(0.25, gt=0, le=1.0, description="coefficient of h/|u|max (eq. 20)")
+    cfl: float = Field(
+        0.25,
+        gt=0,
+        le=1.0,
+        description="coefficient of h/|u|max (eq. 20); it sets dt in the solitary cases. With"
+        " cfl = force = 0.5 the paper's case takes 1190 steps instead of 1678 with its"
+        " numbers within 0.1 % of H, but at eps = 0.6 the crest's departure grows from 5.26"
+        " to 6.49 % (a first-order temporal error; README, 'The time step and the shift's"
+        " coefficient')",
+    )
     viscous: float = Field(0.125, gt=0, le=1.0, description="coefficient of h^2/nu (eq. 20)")
     force: float = Field(
         0.25,
@@ -132,6 +141,12 @@ DENSITY_CORRECTION = 0.0
 #: 4.5 s at dx = 0.008 (0 at 2.9 s); 0.02 fell from 0.028 to 0.012 m/s in 5 s.  See
 #: tests/test_disordered_surface.py and the README
 PARTICLE_VISCOSITY = 0.02
+
+#: the shifting coefficient A of each sph.shifting_form when a case leaves it out: the
+#: published ones, Skillen et al.'s (2013) 2 (their range 1-6; DualSPHysics's default) for
+#: D = A h |u| dt, and 0.5 for Lind et al.'s (2012) D = A h^2 (this code's since its first
+#: stop)
+SHIFTING_A = {"speed": 2.0, "step": 0.5}
 
 #: what sph.scheme fills in for the keys a case leaves out (the consistent scheme's
 #: values are the fields' defaults)
@@ -227,11 +242,22 @@ class SPH(Section):
         " sqrt(h/g) (0: off)",
     )
     shifting: float = Field(
-        0.5,
+        SHIFTING_A["step"],
         ge=0,
         le=10,
-        description="Fickian shifting coefficient A (dr = -A h^2 grad C), applied beyond one"
-        " kernel support from the free surface; 0: off",
+        description="Fickian shifting coefficient A of dr = -D grad C (D from"
+        " sph.shifting_form; a case that leaves it out gets 0.5 with step, Lind et al."
+        " 2012, and 2 with speed, Skillen et al. 2013), applied beyond one kernel support"
+        " from the free surface and along it within; 0: off",
+    )
+    shifting_form: Literal["step", "speed"] = Field(
+        "step",
+        description="the shift's D: A h^2 a step (step, Lind et al. 2012: the shift over a"
+        " unit of time grows as 1/dt) or A h |u| dt (speed, Skillen et al. 2013: independent"
+        " of the time step, none at rest). Measured on the paper's case (README, 'The"
+        " shift's coefficient'): speed halves the wave's dependence on dt but takes 27 %"
+        " more PPE iterations and ten times the box clamps (the contact line at the"
+        " paddle, which the step form's shift holds off it), so step stays the default",
     )
     divergence: Literal["difference", "corrected"] = Field(
         "corrected",
@@ -357,6 +383,9 @@ class SPH(Section):
             scheme = data.get("scheme", "consistent")
             if isinstance(scheme, str) and scheme in SCHEMES:
                 data = {**SCHEMES[scheme], **data}
+            form = data.get("shifting_form", "step")
+            if "shifting" not in data and form in SHIFTING_A:
+                data = {**data, "shifting": SHIFTING_A[form]}
         return data
 
 

@@ -350,7 +350,7 @@ class Flume:
             pa.x[f] += dt * pa.u[f]
             pa.z[f] += dt * pa.w[f]
         if ph.shifting > 0:
-            self.corrections["shifting"] += shifting.apply_shift(self, nb, reg)
+            self.corrections["shifting"] += shifting.apply_shift(self, nb, reg, dt)
         if self.paddle is not None and pa.moving.any():
             pa.x[pa.moving] = self._x0_moving + self._paddle_at.position(
                 self.paddle, self.time + dt
@@ -372,9 +372,10 @@ class Flume:
         if self.paddle is not None and pa.moving.any():
             pa.x[pa.moving] = self._x0_moving + self._paddle_at.position(self.paddle, t)
 
-    def shift(self, nb, reg: Regions):
-        """The Fickian shift (Lind et al. 2012), m (:func:`.shifting.shift`)."""
-        return shifting.shift(self, nb, reg)
+    def shift(self, nb, reg: Regions, dt: float):
+        """The Fickian shift (Lind et al. 2012) over a step of dt (s), m
+        (:func:`.shifting.shift`)."""
+        return shifting.shift(self, nb, reg, dt)
 
     def _by_walls(self, reg: Regions | None):
         """The fluid with a wall particle among its neighbours, or all the fluid

@@ -34,7 +34,8 @@ class Physics:
     dummy_pressure: str = "hydrostatic"
     wall_slip: str = "no-slip"
     density_correction: float = 0.0
-    shifting: float = 0.5
+    shifting: float = 0.5  # A of the shift's D (shifting.diffusion)
+    shifting_form: str = "step"  # D = A h^2 a step (step) or A h |u| dt (speed)
     surface_shift: bool = True
     divergence: str = "corrected"
     surface_offset: str = "stretched"
@@ -86,6 +87,7 @@ class Physics:
             wall_slip=s.wall_slip,
             density_correction=s.density_correction,
             shifting=s.shifting,
+            shifting_form=s.shifting_form,
             surface_shift=s.surface_shift,
             divergence=s.divergence,
             surface_offset=s.surface_offset,

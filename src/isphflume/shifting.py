@@ -34,11 +34,12 @@ SHIFT_WALL_GAP = 1.0
 SHIFT_COUNTED = 1e-3
 
 
-def apply_shift(flume, nb, reg: Regions) -> int:
-    """Shift the fluid by :meth:`~isphflume.model.Flume.shift`, its velocity carried
-    with it (m, m/s); returns how many particles it moved more than SHIFT_COUNTED dx."""
+def apply_shift(flume, nb, reg: Regions, dt: float) -> int:
+    """Shift the fluid by :meth:`~isphflume.model.Flume.shift` over a step of dt (s), its
+    velocity carried with it (m, m/s); returns how many particles it moved more than
+    SHIFT_COUNTED dx."""
     pa, ph, f = flume.particles, flume.physics, flume.fluid
-    sx, sz = flume.shift(nb, reg)
+    sx, sz = flume.shift(nb, reg, dt)
     # carry the velocity with the shift: u(r + dr) = u + dr . grad u
     gux, guz, gwx, gwz = op.velocity_gradient(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, pa.u, pa.w, f
@@ -51,8 +52,24 @@ def apply_shift(flume, nb, reg: Regions) -> int:
     return int(np.count_nonzero(moved))
 
 
-def shift(flume, nb, reg: Regions):
-    """The Fickian shift dr = -A h^2 grad C (Lind et al. 2012), capped at 0.1 dx, m.
+def diffusion(flume, dt: float) -> np.ndarray:
+    """The shift's coefficient D per particle, m^2 (sph.shifting_form):
+
+    - "step" (the default): D = A h^2 a step (Lind et al. 2012; A = 0.5): the shift
+      over a unit of time grows as 1/dt;
+    - "speed": D = A h |u_i| dt (Skillen et al. 2013, the form DualSPHysics uses; A = 2,
+      their range 1-6), so that the shift over a unit of time, A h |u| grad C, does not
+      depend on the time step, and fluid at rest is not shifted.
+    """
+    pa, ph = flume.particles, flume.physics
+    if ph.shifting_form == "step":
+        return np.full(pa.n, ph.shifting * ph.h**2)
+    return ph.shifting * ph.h * dt * np.hypot(pa.u, pa.w)
+
+
+def shift(flume, nb, reg: Regions, dt: float):
+    """The Fickian shift dr = -D grad C (Lind et al. 2012), D from :func:`diffusion`
+    (a step of dt, s), capped at 0.1 dx, m.
 
     Beyond a kernel support of the free surface, the whole shift; within it none, or
     (sph.surface_shift) its part along the surface, the normal smoothed over the
@@ -61,7 +78,7 @@ def shift(flume, nb, reg: Regions):
     (the consistent scheme) nowhere towards a wall particle nearer than
     SHIFT_WALL_GAP dx (:func:`off_walls`)."""
     pa, ph = flume.particles, flume.physics
-    coeff, cap = ph.shifting * ph.h**2, SHIFT_CAP * ph.dx
+    coeff, cap = diffusion(flume, dt), SHIFT_CAP * ph.dx
     band = reg.surface | (pa.div_r < SHIFT_BAND_DIV_R) | reg.near
     sx, sz = op.shifting_displacement(reg.grad_c[0], reg.grad_c[1], flume.fluid, band, coeff, cap)
     if not flume.consistent:

@@ -328,9 +328,10 @@ def concentration_gradient(ptr, idx, xij, zij, fij, vol, mask):
 
 @njit(cache=True, parallel=True)
 def shifting_displacement(gcx, gcz, fluid, surface_band, coeff, cap):
-    """Fickian particle shift dr_i = -D grad C_i (grad C from :func:`concentration_gradient`).
+    """Fickian particle shift dr_i = -D_i grad C_i (grad C from :func:`concentration_gradient`).
 
-    Lind et al. (2012): D = coeff (m^2, the case's A h^2); |dr| is capped at ``cap``.
+    ``coeff`` is D_i per particle (m^2): Lind et al.'s (2012) A h^2, or Skillen et al.'s
+    (2013) A h |u_i| dt (sph.shifting_form); |dr| is capped at ``cap``.
     Particles of ``surface_band`` are not shifted.  (Lind et al. keep the part of the
     shift tangential to the surface there; with the normal taken as -grad C/|grad C|, as
     here, that part is zero, so this says plainly what such a projection did.)
@@ -341,8 +342,8 @@ def shifting_displacement(gcx, gcz, fluid, surface_band, coeff, cap):
     for i in prange(n):
         if not fluid[i] or surface_band[i]:
             continue
-        dx = -coeff * gcx[i]
-        dz = -coeff * gcz[i]
+        dx = -coeff[i] * gcx[i]
+        dz = -coeff[i] * gcz[i]
         m = np.sqrt(dx * dx + dz * dz)
         if m > cap:
             dx *= cap / m
