@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field, field_validator
 
-from .config import Section
+from .settings import Section
 
 __all__ = ["MAX_SLOPE", "MIN_SEGMENT_CELLS", "Bed", "bed_profile", "check_profile"]
 

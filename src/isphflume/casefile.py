@@ -36,8 +36,6 @@ from pydantic import BaseModel, ValidationError
 
 from isphflume import kinds
 from isphflume.config import (
-    SCHEME_SECTIONS,
-    SCHEMES,
     Case,
     CaseError,
     _toml_value,
@@ -45,6 +43,7 @@ from isphflume.config import (
     case_model,
     load_case,
 )
+from isphflume.settings import SCHEME_SECTIONS, SCHEMES
 
 __all__ = [
     "COMMON_SECTIONS",
@@ -263,7 +262,7 @@ def commented_case(kind: str) -> str:
 
 def _by_scheme(section: str, key: str) -> bool:
     """Whether ``sph.scheme`` fills in ``section.key`` when a case leaves it out: every
-    [sph] key but the scheme, and the other sections' keys of config.SCHEME_SECTIONS."""
+    [sph] key but the scheme, and the other sections' keys of settings.SCHEME_SECTIONS."""
     if section == "sph":
         return key != "scheme"
     return any(key in fills.get(section, {}) for fills in SCHEME_SECTIONS.values())

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import Field
 
-from ..config import Section
+from ..settings import Section
 from . import register
 from .base import Kind, Probe, Probes
 from .hydrostatic import Tank, check_tank, tank_domain

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import Field
 
-from ..config import Section
+from ..settings import Section
 from . import register
 from .base import Kind, Probe, Probes
 

@@ -10,7 +10,7 @@ from typing import Literal
 
 from pydantic import Field, ValidationInfo, field_validator
 
-from ..config import Section
+from ..settings import Section
 
 __all__ = ["Flume", "Measure", "Wave"]
 
