@@ -53,8 +53,9 @@ class Time(Section):
         gt=0,
         le=1.0,
         description="coefficient of h/|u|max (eq. 20); it sets dt in the solitary cases. With"
-        " cfl = force = 0.5 the paper's case takes 1190 steps instead of 1678 with its"
-        " numbers within 0.1 % of H, but at eps = 0.6 the crest's departure grows from 5.26"
+        " cfl = force = 0.5 the paper's case takes 1190 steps instead of 1678, its celerity,"
+        " height at formation and profile within 0.1 % of H of 0.25's, but at eps = 0.6 the"
+        " crest's departure grows from 5.26"
         " to 6.49 % (a first-order temporal error; README, 'The time step and the shift's"
         " coefficient')",
     )
