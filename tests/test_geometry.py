@@ -109,3 +109,13 @@ def test_other_layer_counts():
         assert np.sum(t.kind == FLUID) == 10 * 5
         assert np.all(t.kind[t.link[t.kind == DUMMY]] == WALL)
         assert t.x.min() == pytest.approx(-(layers + 0.5) * DX)
+
+
+def test_level_up_to_reads_every_vertex_and_the_end_point():
+    from isphflume.geometry import level_up_to
+
+    beach = np.array([[0.0, 0.0], [5.0, 0.0], [6.0, 0.1]])
+    assert level_up_to(beach, 5.0)  # the toe itself is level
+    assert not level_up_to(beach, 5.5)  # halfway up the slope: 0.05 m
+    # a bump between two level vertices, before x
+    assert not level_up_to(np.array([[0.0, 0.0], [1.0, 0.02], [2.0, 0.0], [6.0, 0.0]]), 3.0)

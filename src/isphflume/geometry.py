@@ -283,6 +283,14 @@ def bed_elevation(profile: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.interp(x, profile[:, 0], profile[:, 1])
 
 
+def level_up_to(profile: np.ndarray, x: float) -> bool:
+    """Whether the piecewise-linear bed ``profile`` ([[x, z], ...], m) lies at z = 0 from
+    its start to ``x`` (m): at every vertex up to x and at x itself."""
+    profile = np.asarray(profile, dtype=float)
+    under = np.concatenate(([x], profile[profile[:, 0] <= x + 1e-12, 0]))
+    return bool(np.all(bed_elevation(profile, under) == 0.0))
+
+
 def distance_to_polyline(vertices: np.ndarray, x: np.ndarray, z: np.ndarray) -> np.ndarray:
     """The shortest distance (m) from each point (x, z) to the polyline ``vertices``."""
     p = np.asarray(vertices, dtype=float)
@@ -348,8 +356,7 @@ def bed_flume(
     first = first[first != last]  # a column of one particle keeps it at the surface's row
     fz[first] = bed[first] + 0.5 * (fz[first] - bed[first] + 0.5 * dx)
     if eta is not None:
-        under = np.concatenate(([0.0, join], profile[profile[:, 0] <= join, 0]))
-        if np.any(bed_elevation(profile, under) != 0.0):
+        if not level_up_to(profile, join):
             raise ValueError(f"a wave placed on the bed needs it level at z = 0 up to {join:g} m")
         cx, cz = wave_columns(depth, _cells(join, dx, "the wave's reach") * dx, dx, eta)
         beyond = fx > join

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..bathymetry import Bed, bed_profile, check_profile
 from ..diagnostics.solitary_probe import DECAY_WINDOW
+from ..geometry import level_up_to
 from ..particles import FLUID
 from . import register
 from .base import Kind, Probe, Probes
@@ -200,8 +201,7 @@ class Solitary(Kind):
             if not case.bed.flat:
                 profile = bed_profile(case.bed, _channel(case)[0])
                 join = _wave_reach(case)
-                level = profile[profile[:, 0] <= join + 1e-12, 1]
-                if np.any(level != 0.0) or np.interp(join, profile[:, 0], profile[:, 1]) != 0:
+                if not level_up_to(profile, join):
                     raise ValueError(
                         f'wave.generation = "initial" needs the bed level at z = 0 under the'
                         f" wave, up to its front at {join:.4g} m (4 h/alpha ahead of"
