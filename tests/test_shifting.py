@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from isphflume import regions
-from isphflume.config import SHIFTING_A
 from isphflume.geometry import hydrostatic_tank
 from isphflume.model import Flume, Physics
+from isphflume.settings import SHIFTING_A
 from isphflume.shifting import SHIFT_CAP, diffusion
 from isphflume.sph.neighbours import find_neighbours
 
