@@ -231,7 +231,7 @@ class SPH(Section):
         description="the shift's D: A h^2 a step (step, Lind et al. 2012: the shift over a"
         " unit of time grows as 1/dt) or A h |u| dt (speed, Skillen et al. 2013: independent"
         " of the time step, none at rest). Measured on the paper's case (README, 'The"
-        " shift's coefficient'): speed halves the wave's dependence on dt but takes 27 %"
+        " shift's coefficient'): speed cuts the wave's dependence on dt by two fifths but takes 27 %"
         " more PPE iterations and ten times the box clamps (the contact line at the"
         " paddle, which the step form's shift holds off it), so step stays the default",
     )
