@@ -1,7 +1,8 @@
 """Case files: TOML -> validated, typed, frozen settings.
 
 A case is a TOML file (or one of the built-in cases in ``isphflume/cases``) whose
-tables map one to one onto the models below.  Unknown keys, wrong types and
+tables map one to one onto :class:`Case`'s sections: the common ones of
+:mod:`.settings` and each kind's own (``kinds.<kind>.sections``).  Unknown keys, wrong types and
 non-physical values are errors that name the key, the value and what is allowed
 (:class:`CaseError`).  Any value can be overridden with ``key.path=value`` strings
 (the CLI's ``--set``); the value is parsed as TOML, so ``--set time.end=5`` gives a
