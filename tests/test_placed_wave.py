@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_solitary import SETS as COARSE_FLUME
 
 from isphflume.config import load_case
 from isphflume.geometry import fluid_block, wave_columns
@@ -48,13 +49,10 @@ def test_the_columns_carry_the_wave_and_keep_each_particles_area():
     assert gap.min() < 0.8 * DX  # under the crest: h / (h + H) = 0.77
 
 
+# the coarse CI flume of tests/test_solitary.py (later overrides win), the wave placed
 SETS = [
-    "resolution.dx=0.025",
-    "flume.length_factor=30",
+    *COARSE_FLUME,
     "time.end=2.5",
-    "output.vtk=false",
-    "output.figures=false",
-    "measure.gauges=[2.0, 4.0]",
     "measure.snapshot_times=[2.5]",
     "measure.profile_stations=[3.0]",
     "wave.generation=initial",
