@@ -285,7 +285,9 @@ def test_local_sweep_writes_three_runs_and_a_table(local_sweep):
         assert float(r["theory_froude"]) == pytest.approx(wave.froude, rel=1e-5)
         assert float(r["exact_froude"]) == pytest.approx(exact_values(eps)[0], rel=1e-5)
         assert float(r["flume_stroke_m"]) > 0  # the paddle moved (0.3 s of its motion)
-        assert int(r["n_particles"]) == 416
+        # eps = 0.4's walls are taller (flume.height_factor "auto": 2.39 h, not 2 h): two
+        # walls, each four particles across, two rows higher
+        assert int(r["n_particles"]) == (416 if eps <= 0.3 else 432)
     meta = json.loads((out / "sweep.json").read_text())
     assert meta["last_invocation"]["workers"] == 2
     assert meta["vary"] == [{"key": "wave.epsilon", "values": [0.2, 0.3, 0.4]}]

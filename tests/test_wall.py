@@ -106,3 +106,29 @@ def test_the_peak_between_samples_is_the_parabolas():
     # at an end of the record, or on a plateau, the largest sample
     assert peak(t, t) == (pytest.approx(t[-1]), pytest.approx(t[-1]))
     assert peak(t, np.ones_like(t)) == (0.0, 1.0)
+
+
+@pytest.mark.parametrize("eps", [0.1, 0.3, 0.45, 0.6])
+def test_the_walls_rise_above_the_waves_runup(eps):
+    # flume.height_factor = "auto": the walls stand 1.5 times Su & Mirie's run-up above
+    # the still level, at least 2 h (the paper's case keeps its 2 h walls); at eps = 0.6 a
+    # 2 h wall was overtopped and the box clamp stood in for it (103 clamps, dx = 0.01)
+    from isphflume.kinds.solitary import _channel
+
+    case = load_case("solitary", [f"wave.epsilon={eps}", "flume.depth=0.3"])
+    height = _channel(case)[1]
+    runup = su_mirie_runup(eps) * 0.3
+    assert height >= 0.3 + 1.5 * runup - case.resolution.dx / 2
+    assert height == pytest.approx(max(0.6, 0.3 + 1.5 * runup), abs=case.resolution.dx / 2)
+    if eps <= 0.3:
+        assert height == pytest.approx(0.6, abs=1e-12)
+
+
+def test_a_wall_below_the_runup_is_warned_of(caplog):
+    with caplog.at_level("WARNING", logger="isphflume"):
+        load_case("solitary", ["wave.epsilon=0.6", "flume.height_factor=2"])
+    assert "overtop" in caplog.text
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="isphflume"):
+        load_case("solitary", ["wave.epsilon=0.3", "flume.height_factor=2"])
+    assert "overtop" not in caplog.text

@@ -12,6 +12,7 @@ of the paper per run, 12 and 13 per sweep over eps; netCDF: ``gauges.nc`` and
 
 from __future__ import annotations
 
+import logging
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -147,12 +148,31 @@ THEORY_KEYS = (
 )
 
 
+#: with flume.height_factor = "auto" the walls rise this many times the run-up R that
+#: Su & Mirie's theory gives the wave on the end wall above the still level (their
+#: third-order R falls below the full solution at larger eps, Cooker et al. 1997), and
+#: at least WALL_HEIGHT_MIN h
+WALL_RUNUP_MARGIN = 1.5
+WALL_HEIGHT_MIN = 2.0
+
+
+def wall_height_factor(case: Case) -> float:
+    """The walls' height over h: flume.height_factor, or with "auto" max(WALL_HEIGHT_MIN,
+    1 + WALL_RUNUP_MARGIN R/h), R/h :func:`~isphflume.theory.wall.su_mirie_runup`."""
+    from ..theory.wall import su_mirie_runup
+
+    f = case.flume
+    if f.height_factor != "auto":
+        return float(f.height_factor)
+    return max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * su_mirie_runup(case.wave.epsilon))
+
+
 def _channel(case: Case) -> tuple[float, float]:
     """The channel's length and wall height on the lattice (whole numbers of dx), m."""
     f, dx = case.flume, case.resolution.dx
     return (
         round(f.length_factor * f.depth / dx) * dx,
-        round(f.height_factor * f.depth / dx) * dx,
+        round(wall_height_factor(case) * f.depth / dx) * dx,
     )
 
 
@@ -185,6 +205,17 @@ class Solitary(Kind):
                 )
 
         check_profile(case.bed, *_channel(case), dx)
+        if f.height_factor != "auto" and case.bed.flat:
+            from ..theory.wall import su_mirie_runup
+
+            top = 1.0 + su_mirie_runup(case.wave.epsilon)
+            if f.height_factor < top:
+                logging.getLogger("isphflume").warning(
+                    "flume.height_factor = %g is below the wave's run-up on the end wall"
+                    " (Su & Mirie: %.3g h above the bed): the wave will overtop the wall,"
+                    " where only the box clamp holds the fluid in; \"auto\" gives %.3g",
+                    f.height_factor, top, max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * (top - 1.0)),
+                )  # fmt: skip
         if case.wave.paddle == "exact" and case.wave.epsilon > EXACT_EPSILON_MAX:
             raise ValueError(
                 f'wave.paddle = "exact" needs wave.epsilon <= {EXACT_EPSILON_MAX}'
@@ -245,7 +276,7 @@ class Solitary(Kind):
             pa = solitary_flume(
                 f.depth,
                 f.length_factor * f.depth,
-                f.height_factor * f.depth,
+                wall_height_factor(case) * f.depth,
                 r.dx,
                 r.dummy_layers,
                 eta=lambda x: target.eta(x, 0.0, x0),
@@ -254,7 +285,11 @@ class Solitary(Kind):
             return pa
         if case.bed.flat:
             return solitary_flume(
-                f.depth, f.length_factor * f.depth, f.height_factor * f.depth, r.dx, r.dummy_layers
+                f.depth,
+                f.length_factor * f.depth,
+                wall_height_factor(case) * f.depth,
+                r.dx,
+                r.dummy_layers,
             )
         length, height = _channel(case)
         profile = bed_profile(case.bed, length)
@@ -278,7 +313,7 @@ class Solitary(Kind):
 
     def domain(self, case: Case) -> tuple[float, float, float, float]:
         f = case.flume
-        return -np.inf, f.length_factor * f.depth, 0.0, 10.0 * f.height_factor * f.depth
+        return -np.inf, f.length_factor * f.depth, 0.0, 10.0 * wall_height_factor(case) * f.depth
 
     def probe(self, case: Case, flume: FlumeModel) -> Probe:
         from ..diagnostics.solitary_probe import SolitaryProbe

@@ -6,7 +6,7 @@ them).  Units: m, s.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, ValidationInfo, field_validator
 
@@ -20,7 +20,13 @@ class Flume(Section):
 
     depth: float = Field(0.2, gt=0, description="still water depth h, m")
     length_factor: float = Field(50.0, gt=2, description="channel length / h")
-    height_factor: float = Field(2.0, gt=1, description="wall height / h")
+    height_factor: Annotated[float, Field(gt=1)] | Literal["auto"] = Field(
+        "auto",
+        description="wall height / h; auto: max(2, 1 + 1.5 R/h), R Su & Mirie's (1980) run-up"
+        " of the wave on the end wall (2 for eps <= 0.3, 3.31 at eps = 0.6), so that the wave"
+        " does not overtop the wall (at eps = 0.6 a 2 h wall was overtopped, the box clamp"
+        " standing in for the missing wall)",
+    )
     absorber_wavelengths: float = Field(
         0.0,
         ge=0,
