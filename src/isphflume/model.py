@@ -64,7 +64,7 @@ from .regions import EXTRAPOLATION_MIN, SPLASH_NEIGHBOURS, WET_BELOW, Regions
 from .shifting import SHIFT_BAND_DIV_R, SHIFT_CAP, SHIFT_COUNTED, SHIFT_WALL_GAP
 from .sph import consistent as cs
 from .sph.eq15 import eq15_gradient
-from .sph.kernel import lattice_sum
+from .sph.kernel import lattice_stiffness, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
 from .sph.ppe import PressureSolver, assemble, assembled_diagonal_inverse
 from .sph.timestep import max_speed, time_step
@@ -107,6 +107,9 @@ class Flume:
         pa = self.particles
         if self.absorber is not None:
             self.corrections.setdefault("absorber", 0)
+        ph = self.physics
+        if ph.shift_wall_hold and ph.shifting > 0 and ph.gradient == "consistent":
+            self.corrections.setdefault("shift_wall_hold", 0)
         self.fluid = pa.kind == FLUID
         self.active = pa.kind != DUMMY
         self.vol = np.full(pa.n, self.physics.dx**2)
@@ -137,6 +140,7 @@ class Flume:
             cs.fitted_gradient if self.physics.gradient_intercept == "fitted" else _own_gradient
         )
         self._rest_sum = lattice_sum(self.physics.h / self.physics.dx) if self.consistent else 1.0
+        self._lattice_stiffness = lattice_stiffness(self.physics.h / self.physics.dx)
         # for sph.surface_offset = "stretched": the bed line under each x (the upward
         # walls' particles dx/2 beneath it) and the still level (the top fluid row + dx/2)
         up = w & (self.normal_z > 0.5)
@@ -382,10 +386,10 @@ class Flume:
         (:func:`.shifting.by_walls`)."""
         return shifting.by_walls(self, reg)
 
-    def _off_walls(self, nb, sx, sz, reg: Regions | None = None):
+    def _off_walls(self, nb, sx, sz, reg: Regions | None = None, coeff=None):
         """The shift less its part towards a wall particle it would carry nearer than
-        SHIFT_WALL_GAP dx (:func:`.shifting.off_walls`)."""
-        return shifting.off_walls(self, nb, sx, sz, reg)
+        SHIFT_WALL_GAP dx, and the hold of those nearer (:func:`.shifting.off_walls`)."""
+        return shifting.off_walls(self, nb, sx, sz, reg, coeff)
 
 
 def _own_gradient(*args):

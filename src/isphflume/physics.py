@@ -37,6 +37,7 @@ class Physics:
     shifting: float = 0.5  # A of the shift's D (shifting.diffusion)
     shifting_form: str = "step"  # D = A h^2 a step (step) or A h |u| dt (speed)
     surface_shift: bool = True
+    shift_wall_hold: bool = True  # the shift holds the fluid dx/2 off a wall line
     divergence: str = "corrected"
     surface_offset: str = "stretched"
     position_update: str = "leapfrog"
@@ -89,6 +90,7 @@ class Physics:
             shifting=s.shifting,
             shifting_form=s.shifting_form,
             surface_shift=s.surface_shift,
+            shift_wall_hold=s.shift_wall_hold,
             divergence=s.divergence,
             surface_offset=s.surface_offset,
             position_update=s.position_update,

@@ -84,7 +84,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     if not flume.consistent:
         return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
     if not ph.surface_shift:
-        return flume._off_walls(nb, sx, sz, reg)
+        return flume._off_walls(nb, sx, sz, reg, coeff)
     band &= flume.fluid
     mx, mz, _ = op.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
@@ -111,7 +111,7 @@ def shift(flume, nb, reg: Regions, dt: float):
         edge = band & reg.shore
         sx = np.where(edge, 0.0, sx)
         sz = np.where(edge, 0.0, sz)
-    return flume._off_walls(nb, sx, sz, reg)
+    return flume._off_walls(nb, sx, sz, reg, coeff)
 
 
 def by_walls(flume, reg: Regions | None):
@@ -123,16 +123,34 @@ def by_walls(flume, reg: Regions | None):
     return reg.by_walls
 
 
-def off_walls(flume, nb, sx, sz, reg: Regions | None = None):
+def off_walls(flume, nb, sx, sz, reg: Regions | None = None, coeff=None):
     """The shift less its part towards the nearest wall particle for a particle it
     would carry nearer than SHIFT_WALL_GAP dx to it: the fluid missing beyond a wall
     line is no disorder (a dry wall above the water is left out of grad C, and the
-    surface's tangent at a wall's contact line points into the wall)."""
-    pa = flume.particles
-    sx, sz, _ = op.shift_off_walls(
+    surface's tangent at a wall's contact line points into the wall).
+
+    With sph.shift_wall_hold and the shift's D per particle (``coeff``, m^2), a particle
+    the flow has carried nearer than that (more than SHIFT_COUNTED dx) to a wall that
+    runs along the lattice (a vertical wall, a level bed; not a beach) is moved back
+    towards it by the Fickian shift a full lattice would give it, D k / dx^2 of its
+    shortfall (k: :func:`~isphflume.sph.kernel.lattice_stiffness`; 0.36 with the default
+    D = 0.5 h^2), at most SHIFT_CAP dx a step: the wall particles and their dummies
+    stand for that lattice, but at a contact line grad C reads the air above the
+    corner instead.  Counted (moves above SHIFT_COUNTED dx) as
+    ``corrections["shift_wall_hold"]``."""
+    pa, ph = flume.particles, flume.physics
+    hold = np.zeros(0)
+    if ph.shift_wall_hold and coeff is not None:
+        hold = coeff * (flume._lattice_stiffness / ph.dx**2)
+    sx, sz, _, held = op.shift_off_walls(
         nb.ptr, nb.idx, pa.x, pa.z, sx, sz, flume.normal_x, flume.normal_z, pa.kind,
-        WALL, flume._by_walls(reg), SHIFT_WALL_GAP * flume.physics.dx,
+        WALL, flume._by_walls(reg), SHIFT_WALL_GAP * ph.dx, hold, SHIFT_CAP * ph.dx,
+        SHIFT_COUNTED * ph.dx,
     )  # fmt: skip
+    if hold.size:
+        flume.corrections["shift_wall_hold"] = flume.corrections.get("shift_wall_hold", 0) + int(
+            held
+        )
     return sx, sz
 
 

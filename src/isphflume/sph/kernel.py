@@ -89,3 +89,25 @@ def lattice_sum(h_over_dx: float) -> float:
     i = np.arange(-reach, reach + 1)
     r = np.hypot(*np.meshgrid(i, i)).ravel()
     return float(kernel(r, h_over_dx).sum())
+
+
+def lattice_stiffness(h_over_dx: float) -> float:
+    """How the concentration gradient grad C = sum_j V_j grad W_ij of a particle grows as
+    it is moved off its site of a full square lattice (spacing dx, V_j = dx^2, h =
+    h_over_dx dx, the particle not its own neighbour): grad C = k delta / dx^2 for a
+    small move delta (m) along a lattice axis; returns the dimensionless k (0.429 at
+    h = 1.3 dx).  The Fickian shift -D grad C moves such a particle back by D k / dx^2
+    of delta (0.36 a step with Lind et al.'s D = 0.5 h^2)."""
+    reach = int(np.ceil(SUPPORT * h_over_dx)) + 1
+    i = np.arange(-reach, reach + 1, dtype=float)
+    gx, gz = (a.ravel() for a in np.meshgrid(i, i))
+    keep = (gx != 0.0) | (gz != 0.0)
+    gx, gz = gx[keep], gz[keep]
+
+    def grad_c(delta):
+        rx = delta - gx
+        r = np.hypot(rx, gz)
+        return float(np.sum(kernel_derivative(r, h_over_dx) * rx / r))
+
+    eps = 1e-4  # in dx; grad C is smooth (the kernel is C^2) and odd in delta
+    return (grad_c(eps) - grad_c(-eps)) / (2.0 * eps)

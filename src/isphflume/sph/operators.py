@@ -523,26 +523,46 @@ def surface_line_normal(ptr, idx, wij, w_self, x, z, nx, nz, surface, target):
 
 
 @njit(cache=True, parallel=True)
-def shift_off_walls(ptr, idx, x, z, sx, sz, nx, nz, kind, wall_kind, fluid, gap):
+def shift_off_walls(ptr, idx, x, z, sx, sz, nx, nz, kind, wall_kind, fluid, gap,
+                    hold, cap, hold_min):  # fmt: skip
     """The shift (sx, sz) less its part into the wall for a fluid particle that it would
     carry nearer than ``gap`` (m) to the line of its nearest wall particle (the wall
-    guard's line: :func:`keep_off_walls`).  Returns the shift and how many it trimmed."""
+    guard's line: :func:`keep_off_walls`).
+
+    With ``hold`` (per particle, a fraction; empty: none), a particle already nearer
+    than ``gap`` by more than ``hold_min`` (m) to a wall whose normal is a lattice axis
+    is moved back towards it along the wall's normal by ``hold`` of its shortfall, at
+    most ``cap`` (m), unless its own shift's normal part moves it further.  Returns the shift, how many it trimmed and how many
+    it moved back by more than ``hold_min`` beyond what the trim alone leaves."""
     n = ptr.size - 1
     ox = sx.copy()
     oz = sz.copy()
     trimmed = np.zeros(n, dtype=np.int64)
+    held = np.zeros(n, dtype=np.int64)
+    holding = hold.size > 0
     for i in prange(n):
-        if not fluid[i] or (sx[i] == 0.0 and sz[i] == 0.0):
+        if not fluid[i] or (not holding and sx[i] == 0.0 and sz[i] == 0.0):
             continue
         best = _nearest_wall(ptr, idx, x, z, kind, wall_kind, i)
         if best < 0:
             continue
         sn = sx[i] * nx[best] + sz[i] * nz[best]
+        d = nx[best] * (x[i] - x[best]) + nz[best] * (z[i] - z[best])
+        # the hold's lattice exists only along a wall that runs along it (a vertical
+        # wall, a level bed): on a beach the lattice's rows cut the bed line anywhere
+        aligned = abs(nx[best]) > 1.0 - 1e-9 or abs(nz[best]) > 1.0 - 1e-9
+        if holding and aligned and gap - d > hold_min:
+            back = min(hold[i] * (gap - d), cap)
+            if sn < back:
+                ox[i] = sx[i] + (back - sn) * nx[best]
+                oz[i] = sz[i] + (back - sn) * nz[best]
+                if back - max(sn, 0.0) > hold_min:  # beyond what the trim leaves
+                    held[i] = 1
+            continue
         if sn >= 0.0:
             continue
-        d = nx[best] * (x[i] - x[best]) + nz[best] * (z[i] - z[best])
         if d + sn < gap:
             ox[i] = sx[i] - sn * nx[best]
             oz[i] = sz[i] - sn * nz[best]
             trimmed[i] = 1
-    return ox, oz, trimmed.sum()
+    return ox, oz, trimmed.sum(), held.sum()
