@@ -132,3 +132,11 @@ def test_a_wall_below_the_runup_is_warned_of(caplog):
     with caplog.at_level("WARNING", logger="isphflume"):
         load_case("solitary", ["wave.epsilon=0.3", "flume.height_factor=2"])
     assert "overtop" not in caplog.text
+
+
+@pytest.mark.parametrize("value", ["0.5", "1", "tall"])
+def test_a_wall_height_is_auto_or_above_the_water(value):
+    from isphflume.config import CaseError
+
+    with pytest.raises(CaseError, match='flume.height_factor = .*"auto" or a number greater'):
+        load_case("solitary", [f"flume.height_factor={value}"])

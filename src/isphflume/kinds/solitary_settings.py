@@ -6,7 +6,7 @@ them).  Units: m, s.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Literal
 
 from pydantic import Field, ValidationInfo, field_validator
 
@@ -20,7 +20,7 @@ class Flume(Section):
 
     depth: float = Field(0.2, gt=0, description="still water depth h, m")
     length_factor: float = Field(50.0, gt=2, description="channel length / h")
-    height_factor: Annotated[float, Field(gt=1)] | Literal["auto"] = Field(
+    height_factor: float | Literal["auto"] = Field(
         "auto",
         description="wall height / h; auto: max(2, 1 + 1.5 R/h), R Su & Mirie's (1980) run-up"
         " of the wave on the end wall (2 for eps <= 0.3, 3.31 at eps = 0.6), so that the wave"
@@ -34,6 +34,19 @@ class Flume(Section):
         " effective wavelengths 2 pi h / alpha (isphflume.absorber; 0: none, the wall"
         " reflects the wave)",
     )
+
+    @field_validator("height_factor", mode="before")
+    @classmethod
+    def _auto_or_above_one(cls, value):
+        if value == "auto":
+            return value
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            number = None
+        if number is None or not number > 1:
+            raise ValueError('"auto" or a number greater than 1 (the walls above the water)')
+        return number
 
 
 class Wave(Section):
