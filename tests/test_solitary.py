@@ -120,10 +120,10 @@ def test_the_wall_guard_hardly_fires(summary):
     corr = summary["corrections"]
     assert corr["wall_putback"] == 0
     assert corr["box_clamp"] <= 0.05 * summary["steps"]
-    # the shift's wall hold (sph.shift_wall_hold): measured 414 particle-steps in 353
-    # steps, about one particle a step of some 2 400; a hold that fought the flow
-    # everywhere along the bed would count hundreds a step
-    assert 0 < corr["shift_wall_hold"] <= 2 * summary["steps"]
+    # the shift's wall hold (sph.shift_wall_hold), within a support of the surface:
+    # measured 87 particle-steps in 353 steps (of some 2 400 fluid particles); the same
+    # hold along the whole bed counted 414
+    assert 0 < corr["shift_wall_hold"] <= 0.5 * summary["steps"]
 
 
 def test_celerity_stops_where_the_end_wall_starts():

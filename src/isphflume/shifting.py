@@ -83,8 +83,12 @@ def shift(flume, nb, reg: Regions, dt: float):
     sx, sz = op.shifting_displacement(reg.grad_c[0], reg.grad_c[1], flume.fluid, band, coeff, cap)
     if not flume.consistent:
         return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
+    # the wall hold acts within the band only: beyond it grad C sees a full support,
+    # the wall particles and dummies standing for the lattice, and the shift holds the
+    # first row itself
+    hold = np.where(band, coeff, 0.0)
     if not ph.surface_shift:
-        return flume._off_walls(nb, sx, sz, reg, coeff)
+        return flume._off_walls(nb, sx, sz, reg, hold)
     band &= flume.fluid
     mx, mz, _ = op.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
@@ -111,7 +115,7 @@ def shift(flume, nb, reg: Regions, dt: float):
         edge = band & reg.shore
         sx = np.where(edge, 0.0, sx)
         sz = np.where(edge, 0.0, sz)
-    return flume._off_walls(nb, sx, sz, reg, coeff)
+    return flume._off_walls(nb, sx, sz, reg, hold)
 
 
 def by_walls(flume, reg: Regions | None):
@@ -129,15 +133,16 @@ def off_walls(flume, nb, sx, sz, reg: Regions | None = None, coeff=None):
     line is no disorder (a dry wall above the water is left out of grad C, and the
     surface's tangent at a wall's contact line points into the wall).
 
-    With sph.shift_wall_hold and the shift's D per particle (``coeff``, m^2), a particle
-    the flow has carried nearer than that (more than SHIFT_COUNTED dx) to a wall that
-    runs along the lattice (a vertical wall, a level bed; not a beach) is moved back
-    towards it by the Fickian shift a full lattice would give it, D k / dx^2 of its
-    shortfall (k: :func:`~isphflume.sph.kernel.lattice_stiffness`; 0.36 with the default
-    D = 0.5 h^2), at most SHIFT_CAP dx a step: the wall particles and their dummies
-    stand for that lattice, but at a contact line grad C reads the air above the
-    corner instead.  Counted (moves above SHIFT_COUNTED dx) as
-    ``corrections["shift_wall_hold"]``."""
+    With sph.shift_wall_hold and a D per particle (``coeff``, m^2; :func:`shift` gives
+    the shift's own within the surface band, 0 beyond it), a particle the flow has
+    carried nearer than that (more than SHIFT_COUNTED dx) to a wall that runs along the
+    lattice (a vertical wall, a level bed; not a beach) is moved back towards it by the
+    Fickian shift a full lattice would give it, D k / dx^2 of its shortfall (k:
+    :func:`~isphflume.sph.kernel.lattice_stiffness`; 0.36 with the default D = 0.5 h^2),
+    at most SHIFT_CAP dx a step.  Beyond the band the wall particles and their dummies
+    stand for that lattice and the shift does this itself; within it, at a contact
+    line, grad C reads the air above the corner instead.  Counted (moves above
+    SHIFT_COUNTED dx) as ``corrections["shift_wall_hold"]``."""
     pa, ph = flume.particles, flume.physics
     hold = np.zeros(0)
     if ph.shift_wall_hold and coeff is not None:
