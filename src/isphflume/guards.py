@@ -1,5 +1,5 @@
 """The wall guard (sph.wall_guard), a safeguard after the move: the put-back of fluid
-nearer than dx/2 to a wall line, and the box clamp, the last resort; each counted in
+that has crossed a wall line (dx/2 in front of its wall particles), and the box clamp, the last resort; each counted in
 :attr:`isphflume.model.Flume.corrections` ("wall_putback", "box_clamp").
 
 :func:`keep_off_walls` is a block of :meth:`~isphflume.model.Flume.move` and
@@ -18,8 +18,9 @@ from .sph import operators as op
 
 
 def keep_off_walls(flume, nb, reg: Regions) -> int:
-    """The wall guard's put-back: no fluid particle closer than dx/2 to a wall line
-    (sph.operators.keep_off_walls); returns how many it moved more than SHIFT_COUNTED dx."""
+    """The wall guard's put-back: no fluid particle beyond a wall line, dx/2 from its wall
+    particle (sph.operators.keep_off_walls); returns how many it moved more than
+    SHIFT_COUNTED dx."""
     pa, ph = flume.particles, flume.physics
     # over the fluid with a wall neighbour: the others have no wall to keep off
     return op.keep_off_walls(

@@ -360,7 +360,7 @@ class Flume:
                 self.paddle, self.time + dt
             )
         if ph.wall_guard:
-            # safeguard: no fluid particle closer than dx/2 to a wall line
+            # safeguard: no fluid particle beyond a wall line (dx/2 from its wall particle)
             self.corrections["wall_putback"] += guards.keep_off_walls(self, nb, reg)
             # last resort: no fluid particle within dx/4 of the box's sides and bed
             # (measured: at eps = 0.4 a corner particle slipped under the paddle, between

@@ -328,9 +328,9 @@ class SPH(Section):
     )
     wall_guard: bool = Field(
         True,
-        description="a safeguard, not physics: put a fluid particle nearer than dx/2 to a"
-        " wall line back at dx/2, and clamp fluid dx/4 inside the box (counted in"
-        " summary.json corrections)",
+        description="a safeguard, not physics: put a fluid particle that has crossed a wall"
+        " line (nearer than dx/2 to its wall particle) back onto it, and clamp fluid dx/4"
+        " inside the box (counted in summary.json corrections)",
     )
     shoreline: bool = Field(
         False,
