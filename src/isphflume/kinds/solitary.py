@@ -12,7 +12,6 @@ of the paper per run, 12 and 13 per sweep over eps; netCDF: ``gauges.nc`` and
 
 from __future__ import annotations
 
-import logging
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -25,7 +24,13 @@ from ..geometry import level_up_to
 from ..particles import FLUID
 from . import register
 from .base import Kind, Probe, Probes
-from .solitary_settings import Flume, Measure, Wave
+from .solitary_settings import (
+    Flume,
+    Measure,
+    Wave,
+    wall_height_factor,
+    warn_if_overtopped,
+)
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -148,25 +153,6 @@ THEORY_KEYS = (
 )
 
 
-#: with flume.height_factor = "auto" the walls rise this many times the run-up R that
-#: Su & Mirie's theory gives the wave on the end wall above the still level (their
-#: third-order R falls below the full solution at larger eps, Cooker et al. 1997), and
-#: at least WALL_HEIGHT_MIN h
-WALL_RUNUP_MARGIN = 1.5
-WALL_HEIGHT_MIN = 2.0
-
-
-def wall_height_factor(case: Case) -> float:
-    """The walls' height over h: flume.height_factor, or with "auto" max(WALL_HEIGHT_MIN,
-    1 + WALL_RUNUP_MARGIN R/h), R/h :func:`~isphflume.theory.wall.su_mirie_runup`."""
-    from ..theory.wall import su_mirie_runup
-
-    f = case.flume
-    if f.height_factor != "auto":
-        return float(f.height_factor)
-    return max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * su_mirie_runup(case.wave.epsilon))
-
-
 def _channel(case: Case) -> tuple[float, float]:
     """The channel's length and wall height on the lattice (whole numbers of dx), m."""
     f, dx = case.flume, case.resolution.dx
@@ -205,17 +191,8 @@ class Solitary(Kind):
                 )
 
         check_profile(case.bed, *_channel(case), dx)
-        if f.height_factor != "auto" and case.bed.flat:
-            from ..theory.wall import su_mirie_runup
-
-            top = 1.0 + su_mirie_runup(case.wave.epsilon)
-            if f.height_factor < top:
-                logging.getLogger("isphflume").warning(
-                    "flume.height_factor = %g is below the wave's run-up on the end wall"
-                    " (Su & Mirie: %.3g h above the bed): the wave will overtop the wall,"
-                    " where only the box clamp holds the fluid in; \"auto\" gives %.3g",
-                    f.height_factor, top, max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * (top - 1.0)),
-                )  # fmt: skip
+        if case.bed.flat:
+            warn_if_overtopped(case)
         if case.wave.paddle == "exact" and case.wave.epsilon > EXACT_EPSILON_MAX:
             raise ValueError(
                 f'wave.paddle = "exact" needs wave.epsilon <= {EXACT_EPSILON_MAX}'

@@ -12,7 +12,15 @@ from pydantic import Field, ValidationInfo, field_validator
 
 from ..settings import Section
 
-__all__ = ["Flume", "Measure", "Wave"]
+__all__ = [
+    "Flume",
+    "Measure",
+    "Wave",
+    "wall_height_factor",
+    "warn_if_overtopped",
+    "WALL_RUNUP_MARGIN",
+    "WALL_HEIGHT_MIN",
+]
 
 
 class Flume(Section):
@@ -123,3 +131,41 @@ class Measure(Section):
         if any(b <= a for a, b in zip(values, values[1:], strict=False)):
             raise ValueError("entries must be strictly ascending")
         return values
+
+
+#: with flume.height_factor = "auto" the walls rise this many times the run-up R that
+#: Su & Mirie's theory gives the wave on the end wall above the still level (their
+#: third-order R falls below the full solution at larger eps, Cooker et al. 1997), and
+#: at least WALL_HEIGHT_MIN h
+WALL_RUNUP_MARGIN = 1.5
+WALL_HEIGHT_MIN = 2.0
+
+
+def wall_height_factor(case) -> float:
+    """The walls' height over h: flume.height_factor, or with "auto" max(WALL_HEIGHT_MIN,
+    1 + WALL_RUNUP_MARGIN R/h), R/h :func:`~isphflume.theory.wall.su_mirie_runup`."""
+    from ..theory.wall import su_mirie_runup
+
+    f = case.flume
+    if f.height_factor != "auto":
+        return float(f.height_factor)
+    return max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * su_mirie_runup(case.wave.epsilon))
+
+
+def warn_if_overtopped(case) -> None:
+    """Log a warning when a flume.height_factor given by hand puts the walls below the
+    run-up Su & Mirie's theory gives the wave on the end wall (the fluid above a wall's
+    top meets no wall particle, only the box clamp)."""
+    import logging
+
+    from ..theory.wall import su_mirie_runup
+
+    f = case.flume
+    top = 1.0 + su_mirie_runup(case.wave.epsilon)
+    if f.height_factor != "auto" and f.height_factor < top:
+        logging.getLogger("isphflume").warning(
+            "flume.height_factor = %g is below the wave's run-up on the end wall"
+            " (Su & Mirie: %.3g h above the bed): the wave will overtop the wall,"
+            ' where only the box clamp holds the fluid in; "auto" gives %.3g',
+            f.height_factor, top, max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * (top - 1.0)),
+        )  # fmt: skip
