@@ -153,9 +153,8 @@ def off_walls(flume, nb, sx, sz, reg: Regions | None = None, coeff=None):
         SHIFT_COUNTED * ph.dx,
     )  # fmt: skip
     if hold.size:
-        flume.corrections["shift_wall_hold"] = flume.corrections.get("shift_wall_hold", 0) + int(
-            held
-        )
+        count = flume.corrections.get("shift_wall_hold", 0)  # a checkpoint may lack it
+        flume.corrections["shift_wall_hold"] = count + int(held)
     return sx, sz
 
 

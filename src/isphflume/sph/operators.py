@@ -532,8 +532,9 @@ def shift_off_walls(ptr, idx, x, z, sx, sz, nx, nz, kind, wall_kind, fluid, gap,
     With ``hold`` (per particle, a fraction; empty: none), a particle already nearer
     than ``gap`` by more than ``hold_min`` (m) to a wall whose normal is a lattice axis
     is moved back towards it along the wall's normal by ``hold`` of its shortfall, at
-    most ``cap`` (m), unless its own shift's normal part moves it further.  Returns the shift, how many it trimmed and how many
-    it moved back by more than ``hold_min`` beyond what the trim alone leaves."""
+    most ``cap`` (m), unless its own shift's normal part moves it further.  Returns the
+    shift, how many it trimmed and how many it moved back by more than ``hold_min``
+    beyond what the trim alone leaves."""
     n = ptr.size - 1
     ox = sx.copy()
     oz = sz.copy()
