@@ -14,7 +14,17 @@ and the command line stay quick::
 
 from __future__ import annotations
 
+import os as _os
 from typing import TYPE_CHECKING, Any
+
+# pyamg's set-up and the coarsest level's dense solve call BLAS, and OpenBLAS's own
+# threads (by default one per core) sum in another order than one thread does: a run's
+# numbers depended on the BLAS thread count, so a sweep's run (dask pins its workers'
+# BLAS to one thread) and a direct run of the same case parted from t = 0.25 s (eps =
+# 0.6, h = 0.3 m, dx = 0.01). One BLAS thread unless the environment says otherwise
+# (numba's threads are NUMBA_NUM_THREADS); effective where numpy is imported after this
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    _os.environ.setdefault(_var, "1")
 
 __version__ = "0.1.0"
 
