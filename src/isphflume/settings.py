@@ -259,13 +259,13 @@ class SPH(Section):
     )
     shift_wall_hold: bool = Field(
         True,
-        description="with the consistent gradient and shifting on: fluid that the flow has"
-        " carried nearer than dx/2 to a wall line is shifted back towards it as a full"
-        " lattice's Fickian shift would move it (0.36 of the shortfall a step with the"
-        " default D, at most 0.1 dx; counted as corrections.shift_wall_hold); false: the shift"
-        " only never carries fluid nearer (a contact line's particles then drifted into"
-        " the paddle and the end wall, where the box clamp caught them: 24 clamps in the"
-        " paper's case, 103 at eps = 0.6)",
+        description="with the consistent gradient and shifting on: fluid within a support of"
+        " the free surface that the flow has carried nearer than dx/2 to a wall line (a"
+        " vertical wall or a level bed) is shifted back towards it as a full lattice's"
+        " Fickian shift would move it (0.36 of the shortfall a step with the default D, at"
+        " most 0.1 dx; counted as corrections.shift_wall_hold); false: the shift only never"
+        " carries fluid nearer (a contact line's particles then drifted into the paddle and"
+        " the end wall, where the box clamp caught them: 24 clamps in the paper's case)",
     )
     position_update: Literal["leapfrog", "trapezoid", "euler"] = Field(
         "leapfrog",
