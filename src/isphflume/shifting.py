@@ -86,7 +86,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     # the wall hold acts within the band only: beyond it grad C sees a full support,
     # the wall particles and dummies standing for the lattice, and the shift holds the
     # first row itself
-    hold = np.where(band, coeff, 0.0)
+    hold = np.where(band, coeff, 0.0) if ph.shift_wall_hold else None
     if not ph.surface_shift:
         return flume._off_walls(nb, sx, sz, reg, hold)
     band &= flume.fluid
@@ -145,7 +145,7 @@ def off_walls(flume, nb, sx, sz, reg: Regions | None = None, coeff=None):
     SHIFT_COUNTED dx) as ``corrections["shift_wall_hold"]``."""
     pa, ph = flume.particles, flume.physics
     hold = np.zeros(0)
-    if ph.shift_wall_hold and coeff is not None:
+    if coeff is not None and ph.shift_wall_hold:
         hold = coeff * (flume._lattice_stiffness / ph.dx**2)
     sx, sz, _, held = op.shift_off_walls(
         nb.ptr, nb.idx, pa.x, pa.z, sx, sz, flume.normal_x, flume.normal_z, pa.kind,

@@ -149,7 +149,12 @@ def wall_height_factor(case) -> float:
     f = case.flume
     if f.height_factor != "auto":
         return float(f.height_factor)
-    return max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * su_mirie_runup(case.wave.epsilon))
+    return _auto_height(su_mirie_runup(case.wave.epsilon))
+
+
+def _auto_height(runup: float) -> float:
+    """flume.height_factor = "auto" for a run-up R/h on the end wall."""
+    return max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * runup)
 
 
 def warn_if_overtopped(case) -> None:
@@ -161,11 +166,12 @@ def warn_if_overtopped(case) -> None:
     from ..theory.wall import su_mirie_runup
 
     f = case.flume
-    top = 1.0 + su_mirie_runup(case.wave.epsilon)
+    runup = su_mirie_runup(case.wave.epsilon)
+    top = 1.0 + runup
     if f.height_factor != "auto" and f.height_factor < top:
         logging.getLogger("isphflume").warning(
             "flume.height_factor = %g is below the wave's run-up on the end wall"
             " (Su & Mirie: %.3g h above the bed): the wave will overtop the wall,"
             ' where only the box clamp holds the fluid in; "auto" gives %.3g',
-            f.height_factor, top, max(WALL_HEIGHT_MIN, 1.0 + WALL_RUNUP_MARGIN * (top - 1.0)),
+            f.height_factor, top, _auto_height(runup),
         )  # fmt: skip

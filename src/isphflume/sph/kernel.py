@@ -85,10 +85,17 @@ def lattice_sum(h_over_dx: float) -> float:
     """sum_j V_j W_ij (the particle itself included) on a full square lattice of spacing
     dx with h = h_over_dx dx: what the kernel sum of a particle with a full support reads
     at rest (0.99995 at h = 1.3 dx, not 1), the reference of the density-invariant term."""
+    x, z = _lattice(h_over_dx)
+    return float(kernel(np.hypot(x, z), h_over_dx).sum())
+
+
+def _lattice(h_over_dx: float) -> tuple[np.ndarray, np.ndarray]:
+    """The sites (x, z), in dx, of a square lattice around the origin wide enough for a
+    support of h = h_over_dx dx (the origin included)."""
     reach = int(np.ceil(SUPPORT * h_over_dx)) + 1
-    i = np.arange(-reach, reach + 1)
-    r = np.hypot(*np.meshgrid(i, i)).ravel()
-    return float(kernel(r, h_over_dx).sum())
+    i = np.arange(-reach, reach + 1, dtype=float)
+    x, z = np.meshgrid(i, i)
+    return x.ravel(), z.ravel()
 
 
 def lattice_stiffness(h_over_dx: float) -> float:
@@ -98,9 +105,7 @@ def lattice_stiffness(h_over_dx: float) -> float:
     small move delta (m) along a lattice axis; returns the dimensionless k (0.429 at
     h = 1.3 dx).  The Fickian shift -D grad C moves such a particle back by D k / dx^2
     of delta (0.36 a step with Lind et al.'s D = 0.5 h^2)."""
-    reach = int(np.ceil(SUPPORT * h_over_dx)) + 1
-    i = np.arange(-reach, reach + 1, dtype=float)
-    gx, gz = (a.ravel() for a in np.meshgrid(i, i))
+    gx, gz = _lattice(h_over_dx)
     keep = (gx != 0.0) | (gz != 0.0)
     gx, gz = gx[keep], gz[keep]
 
