@@ -262,6 +262,18 @@ class Run:
         """``"completed"``, ``"failed"`` or ``"interrupted"``."""
         return str(self.summary.get("status"))
 
+    @property
+    def warnings(self) -> list[str]:
+        """What to know before trusting the run's numbers (:mod:`isphflume.diagnostics.health`:
+        energy the scheme created, safeguards that fired); [] when none.  A run written
+        before the warnings existed has them computed from its summary."""
+        from isphflume.diagnostics.health import run_warnings
+
+        summary = self.summary
+        if "warnings" in summary:
+            return list(summary["warnings"])
+        return run_warnings(summary)
+
     @cached_property
     def results(self) -> list[ResultRow]:
         """Measured against reference (:mod:`isphflume.results`): the end-of-run table."""

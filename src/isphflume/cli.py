@@ -282,6 +282,10 @@ def _findings(folder: Path, summary: dict[str, Any]) -> list[str]:
     rows = result_rows(summary)
     if rows:
         lines += ["", format_table(rows), ""]
+    for warning in summary.get("warnings") or []:  # diagnostics.health
+        lines.append(f"warning: {warning}")
+    if summary.get("warnings"):
+        lines.append("")
     figures = sorted((folder / "figures").glob("*.png"))
     if figures:
         lines.append(f"figures: {folder / 'figures'} ({len(figures)} PNG)")

@@ -167,6 +167,10 @@ def _run_body(folder: Path, level: int = 2) -> str:
     if not isinstance(summary, dict):
         summary = {"status": "unreadable", "reason": "summary.json is not a JSON object"}
     parts = [_status(summary)]
+    warnings = summary.get("warnings") or []  # diagnostics.health
+    if warnings:
+        items = "".join(f"<li>{_e(w)}</li>" for w in warnings)
+        parts.append(f'<p class="failed">Warnings</p><ul>{items}</ul>')
     shown = {k for k, _, _ in _RUN_KEYS}
     parts.append(f"<{h}>Run</{h}>")
     parts.append(

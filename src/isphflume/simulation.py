@@ -36,6 +36,7 @@ import numpy as np
 
 from .config import Case
 from .diagnostics.budget import budget, budget_summary
+from .diagnostics.health import run_warnings
 from .interrupt import RunInterrupted, StopSignals
 from .model import Flume, Physics
 from .output import netcdf as _netcdf
@@ -351,6 +352,10 @@ class _Run:
         summary["budget"] = budget_summary(samples)
         summary.update(self.probe.summary())
         self.probe.write(self.folder)
+        # what a user should know before trusting the numbers (created energy, safeguards)
+        summary["warnings"] = run_warnings(summary)
+        for line in summary["warnings"]:
+            self.log.warning("%s", line)
         return summary
 
 

@@ -78,6 +78,9 @@ def budget_summary(samples: dict[str, list]) -> dict[str, object]:
         "final_change_over_initial_kinetic": float((total[-1] - total[0]) / total[0])
         if abs(total[0]) > 0
         else None,
+        # E_p at the first sample (J/m, from z = 0): the scale below which an energy
+        # change is round-off (diagnostics.health)
+        "potential_start": float(samples["potential"][0]),
     }
 
 

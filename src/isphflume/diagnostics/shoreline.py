@@ -21,7 +21,13 @@ import numpy as np
 from ..kinds.base import Probe
 from ..particles import FLUID
 
-__all__ = ["ShorelineProbe", "body_of_water", "shoreline_index", "synolakis_runup"]
+__all__ = [
+    "ShorelineProbe",
+    "body_of_water",
+    "shoreline_index",
+    "synolakis_breaking_limit",
+    "synolakis_runup",
+]
 
 #: fluid particles nearer than this many dx are joined (one body of water)
 JOIN = 2.0
@@ -33,6 +39,13 @@ def synolakis_runup(epsilon: float, slope: float) -> float:
     """R/h of Synolakis' (1987) law for a wave H/h = ``epsilon`` on a beach of rise over
     run ``slope`` (cot beta = 1/slope); for waves that do not break."""
     return 2.831 * math.sqrt(1.0 / slope) * epsilon**1.25
+
+
+def synolakis_breaking_limit(slope: float) -> float:
+    """The largest H/h for which Synolakis' (1987) non-breaking run-up law holds on a
+    beach of rise over run ``slope``: 0.818 (cot beta)^(-10/9) (0.030 on his 1:19.85
+    beach); a larger wave breaks and the law does not apply to it."""
+    return 0.818 * (1.0 / slope) ** (-10.0 / 9.0)
 
 
 def body_of_water(x: np.ndarray, z: np.ndarray, dx: float) -> np.ndarray:
@@ -67,13 +80,23 @@ class ShorelineProbe(Probe):
     ``profile``: the bed's vertices [[x, z], ...] (m); ``still_level``: the still water's
     z (m); ``law``: R/h of the run-up law beside the measurement (or None).  Summary,
     ``shoreline``: the history [[t, x_shore, R], ...] (s, m, m), the still shoreline's
-    particle x and bed elevation, the maximum run-up R and R/h with its time and the law.
+    particle x and bed elevation, the maximum run-up R and R/h with its time and the law;
+    with ``breaking_limit`` (the largest H/h the law holds for), that limit and whether
+    the case's wave exceeds it (``breaks``).
     """
 
-    def __init__(self, case, flume, profile, still_level: float, law: float | None) -> None:
+    def __init__(
+        self,
+        case,
+        flume,
+        profile,
+        still_level: float,
+        law: float | None,
+        breaking_limit: float | None = None,
+    ) -> None:
         super().__init__(case, flume)
         self.profile = np.asarray(profile, dtype=float)
-        self.level, self.law = still_level, law
+        self.level, self.law, self.breaking_limit = still_level, law, breaking_limit
         self.dx = case.resolution.dx
         self.rows: list[list[float]] = []  # t, x, bed elevation there
 
@@ -98,6 +121,10 @@ class ShorelineProbe(Probe):
         if self.law is not None:
             out["runup_max_over_h_law"] = self.law
             out["runup_max_law"] = self.law * h
+        if self.breaking_limit is not None:
+            # the law's own limit: beyond it the wave breaks and the law does not apply
+            out["breaking_limit"] = self.breaking_limit
+            out["breaks"] = bool(self.case.wave.epsilon > self.breaking_limit)
         if self.rows:
             rows = np.asarray(self.rows, dtype=float)
             rise = rows[:, 2] - rows[0, 2]

@@ -73,12 +73,20 @@ class Runup(Solitary):
             )
 
     def probe(self, case: Case, flume: FlumeModel):
-        from ..diagnostics.shoreline import ShorelineProbe, synolakis_runup
+        from ..diagnostics.shoreline import (
+            ShorelineProbe,
+            synolakis_breaking_limit,
+            synolakis_runup,
+        )
 
         probes = super().probe(case, flume).probes
         length, _ = _channel(case)
-        law = synolakis_runup(case.wave.epsilon, beach_slope(case))
-        shore = ShorelineProbe(case, flume, bed_profile(case.bed, length), case.flume.depth, law)
+        slope = beach_slope(case)
+        law = synolakis_runup(case.wave.epsilon, slope)
+        shore = ShorelineProbe(
+            case, flume, bed_profile(case.bed, length), case.flume.depth, law,
+            breaking_limit=synolakis_breaking_limit(slope),
+        )  # fmt: skip
         return Probes(case, flume, **probes, shoreline=shore)
 
     def figures(self, case, flume, summary: dict[str, Any], folder: Path) -> list[Path]:
@@ -116,11 +124,15 @@ class Runup(Solitary):
         from ..results import ResultRow
 
         shore = summary.get("shoreline") or {}
-        rows = [
-            ResultRow("maximum run-up R/h", shore.get("runup_max_over_h"),
-                      shore.get("runup_max_over_h_law"), "-",
-                      "Synolakis (1987), non-breaking"),
-        ]  # fmt: skip
+        law, name = shore.get("runup_max_over_h_law"), "Synolakis (1987), non-breaking"
+        if shore.get("breaks"):
+            # no error against a law for waves that do not break: its value, and why not
+            name = (
+                f"Synolakis (1987), non-breaking, {law:.3g}: not for this wave (H/h above"
+                f" his limit {shore['breaking_limit']:.3f}, it breaks)"
+            )
+            law = None
+        rows = [ResultRow("maximum run-up R/h", shore.get("runup_max_over_h"), law, "-", name)]
         return [*rows, *super().results_rows(summary)]
 
     def report(self, folder: Path, summary: dict[str, Any], html) -> str:
@@ -148,7 +160,13 @@ class Runup(Solitary):
                     ],
                     text_cols=2,
                 )  # fmt: skip
-                + "<p>The law is for waves that do not break.</p>"
+                + "<p>The law is for waves that do not break"
+                + (
+                    f": this one does (H/h above Synolakis' limit {shore['breaking_limit']:.3f})."
+                    if shore.get("breaks")
+                    else "."
+                )
+                + "</p>"
             )
         return part + super().report(folder, summary, html)
 
