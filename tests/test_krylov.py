@@ -161,3 +161,120 @@ def test_the_one_thread_kernels_are_the_threaded_ones_bit_for_bit():
     krylov._sweep_from_zero_serial(*args, dinv, z2, b)
     assert np.array_equal(z1, z2)
     assert krylov._dot_threads(x, b) == krylov._dot_serial(x, b)
+
+
+# ------------------------------------------------------------------------------ GMRES
+
+
+class Counted:
+    """A preconditioner that counts its applications."""
+
+    def __init__(self, m) -> None:
+        self.m, self.calls = m, 0
+
+    def apply(self, b):
+        self.calls += 1
+        return self.m.apply(b)
+
+
+@pytest.mark.parametrize("pre", ["amg", "jacobi"])
+@pytest.mark.parametrize("rtol", [1e-4, 1e-8])
+def test_gmres_solves_a_convection_diffusion_system(pre, rtol):
+    a = poisson(30, convection=0.5)  # nonsymmetric
+    m = krylov.CSR.of(a)
+    b = np.random.default_rng(11).standard_normal(a.shape[0])
+    precond = Counted(vcycle(a) if pre == "amg" else krylov.Jacobi(m.diagonal_inverse()))
+    x, iterations, ok = krylov.gmres(m, b, np.zeros_like(b), precond, rtol, 2000)
+    assert ok
+    assert iterations == precond.calls  # an iteration is one application
+    assert np.linalg.norm(b - a @ x) <= rtol * np.linalg.norm(b) * (1 + 1e-6)
+    # |x - x*| <= |A^-1| |b - A x| <= |A^-1| rtol |b|
+    exact = spla.spsolve(a.tocsc(), b)
+    inv_norm = 1.0 / spla.svds(a.tocsc(), k=1, which="SM", return_singular_vectors=False)[0]
+    assert np.linalg.norm(x - exact) <= inv_norm * rtol * np.linalg.norm(b)
+    if pre == "amg":  # measured 6 (1e-4) and 10 (1e-8) V-cycles
+        assert iterations <= 12
+
+
+@pytest.mark.parametrize("convection", [0.5, 2.0])
+def test_gmres_takes_no_more_v_cycles_than_bicgstab(convection):
+    # measured at n = 60: convection 0.5, gmres 7 V-cycles to bicgstab's 10 (5
+    # iterations); convection 2, 13 to 16 (8 iterations)
+    a = poisson(60, convection=convection)
+    m = krylov.CSR.of(a)
+    b = np.random.default_rng(1).standard_normal(a.shape[0])
+    pre = vcycle(a)
+    bi, gm = Counted(pre), Counted(pre)
+    _, _, ok_bi = krylov.bicgstab(m, b, np.zeros_like(b), bi, 1e-4, 500)
+    _, _, ok_gm = krylov.gmres(m, b, np.zeros_like(b), gm, 1e-4, 500)
+    assert ok_bi and ok_gm
+    assert gm.calls < bi.calls
+
+
+def test_gmres_converges_across_restarts():
+    a = poisson(30, convection=0.5)
+    m = krylov.CSR.of(a)
+    b = np.random.default_rng(12).standard_normal(a.shape[0])
+    pre = krylov.Jacobi(m.diagonal_inverse())
+    _, full, ok = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 2000)
+    assert ok and full > 10  # measured 115: a cycle of 10 cannot do it
+    x, iterations, ok = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 2000, restart=10)
+    assert ok and iterations > full  # restarting costs iterations (measured 164 at 5)
+    assert np.linalg.norm(b - a @ x) <= 1e-8 * np.linalg.norm(b) * (1 + 1e-6)
+
+
+def test_gmres_reports_an_exhausted_maxiter():
+    a = poisson(30, convection=0.5)
+    m = krylov.CSR.of(a)
+    b = np.ones(a.shape[0])
+    pre = Counted(krylov.Jacobi(m.diagonal_inverse()))
+    for restart in (30, 4):  # inside a cycle and across restarts
+        pre.calls = 0
+        x, iterations, ok = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-10, 7, restart=restart)
+        assert not ok and iterations == 7 == pre.calls
+        # what it returns is the best iterate so far, better than the start
+        assert np.linalg.norm(b - a @ x) < np.linalg.norm(b)
+
+
+def test_gmres_zero_rhs_warm_start_and_breakdown():
+    a = poisson(10)
+    m = krylov.CSR.of(a)
+    x, iterations, ok = krylov.gmres(m, np.zeros(100), np.ones(100), vcycle(a), 1e-8, 10)
+    assert ok and iterations == 0 and not x.any()
+    b = np.ones(100)
+    exact = spla.spsolve(a.tocsc(), b)
+    _, iterations, ok = krylov.gmres(m, b, exact, vcycle(a), 1e-8, 10)
+    assert ok and iterations == 0
+    # a zero preconditioner (Jacobi of a zero diagonal): a singular least-squares problem
+    r = krylov.CSR.of(sp.csr_matrix(np.array([[0.0, 1.0], [-1.0, 0.0]])))
+    _, _, ok = krylov.gmres(
+        r, np.array([1.0, 0.0]), np.zeros(2), krylov.Jacobi(np.zeros(2)), 1e-8, 10
+    )
+    assert not ok
+
+
+def test_gmres_stops_on_an_invariant_space():
+    # a diagonal matrix with 3 distinct eigenvalues: the exact solution after 3 steps
+    a = sp.diags(np.repeat([1.0, 2.0, 5.0], 20)).tocsr()
+    m = krylov.CSR.of(a)
+    b = np.random.default_rng(13).standard_normal(60)
+    x, iterations, ok = krylov.gmres(m, b, np.zeros(60), krylov.Jacobi(np.ones(60)), 1e-14, 50)
+    assert ok and iterations == 3
+    np.testing.assert_allclose(x, b / a.diagonal(), rtol=1e-12)
+
+
+def test_gmres_the_same_bits_on_one_thread_and_on_all():
+    a = poisson(60, convection=0.2)
+    b = np.random.default_rng(4).standard_normal(a.shape[0])
+    pre = vcycle(a)
+    m = krylov.CSR.of(a)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        x1, it1, _ = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 500)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        xn, itn, _ = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 500)
+    finally:
+        numba.set_num_threads(threads)
+    assert it1 == itn
+    assert np.array_equal(x1, xn)

@@ -1,5 +1,5 @@
-"""Preconditioned Krylov solves of the PPE in numba: BiCGSTAB and CG, with a Jacobi
-preconditioner or one V-cycle over an algebraic-multigrid hierarchy.
+"""Preconditioned Krylov solves of the PPE in numba: BiCGSTAB, restarted GMRES and CG,
+with a Jacobi preconditioner or one V-cycle over an algebraic-multigrid hierarchy.
 
 pyamg builds the hierarchy (smoothed aggregation: the aggregates, the smoothed
 prolongators P, R = P^T and the Galerkin coarse matrices R A P); this module only
@@ -211,6 +211,13 @@ def _axpby(a, x, b, y, out):
 
 
 @njit(cache=True)
+def _scaled(a, x, out):
+    """out = a x."""
+    for i in range(x.size):
+        out[i] = a * x[i]
+
+
+@njit(cache=True)
 def _scale(d, x, out):
     for i in range(x.size):
         out[i] = d[i] * x[i]
@@ -366,6 +373,88 @@ def bicgstab(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int
     return x, maxiter, False
 
 
+def gmres(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int, restart=30):
+    """Right-preconditioned restarted GMRES (Saad & Schultz 1986) for A x = b from x0.
+
+    x = x0 + Z y with z_j = M^-1 v_j (the z_j are kept, as in flexible GMRES, so that the
+    update needs no further application of M): the residual the Givens rotations track is
+    the true, unpreconditioned one, |b - A x| = |beta e1 - H y| (up to round-off), and it
+    is minimised over the Krylov space.  Arnoldi by modified Gram-Schmidt; every
+    ``restart`` steps x is updated and the true residual b - A x recomputed (a solve that
+    ends inside a cycle trusts the rotations' estimate, as :func:`bicgstab` trusts its
+    recursive residual).  One iteration is one application of M and one product with A
+    (BiCGSTAB's iteration is two of each).
+
+    Stops when |b - A x| <= rtol |b|.  Returns (x, iterations, converged), iterations the
+    applications of M; a singular least-squares problem (the Krylov space invariant but
+    the solution outside it) is reported as not converged, not raised.
+    """
+    x, r, tol = _start(a, b, x0, rtol)
+    beta = np.sqrt(dot(r, r))
+    if beta <= tol:
+        return x, 0, True
+    steps = max(1, min(int(restart), int(maxiter)))
+    n = b.size
+    v = [np.empty(n) for _ in range(steps + 1)]
+    z = [None] * steps
+    h = np.zeros((steps + 1, steps))
+    cs = np.zeros(steps)
+    sn = np.zeros(steps)
+    g = np.zeros(steps + 1)
+    w = np.empty(n)
+    it = 0
+    while True:
+        _scaled(1.0 / beta, r, v[0])
+        g[:] = 0.0
+        g[0] = beta
+        k = 0  # columns of this cycle's least-squares problem
+        stop = False  # the cycle ends the solve (converged, invariant space or breakdown)
+        singular = False
+        while k < steps and it < maxiter:
+            zk = m.apply(v[k])
+            it += 1
+            a.matvec(zk, w)
+            for i in range(k + 1):  # modified Gram-Schmidt
+                hik = dot(w, v[i])
+                h[i, k] = hik
+                _axpby(1.0, w, -hik, v[i], w)
+            hk1 = float(np.sqrt(dot(w, w)))
+            h[k + 1, k] = hk1
+            for i in range(k):  # the earlier rotations on the new column
+                t = cs[i] * h[i, k] + sn[i] * h[i + 1, k]
+                h[i + 1, k] = -sn[i] * h[i, k] + cs[i] * h[i + 1, k]
+                h[i, k] = t
+            d = float(np.hypot(h[k, k], hk1))
+            if d == 0.0:  # H singular: this column adds nothing, the space is invariant
+                singular = stop = True
+                break
+            cs[k], sn[k] = h[k, k] / d, hk1 / d
+            h[k, k], h[k + 1, k] = d, 0.0
+            g[k + 1] = -sn[k] * g[k]
+            g[k] = cs[k] * g[k]
+            z[k] = zk
+            k += 1
+            if abs(g[k]) <= tol or hk1 == 0.0:  # converged, or an invariant space
+                stop = True
+                break
+            _scaled(1.0 / hk1, w, v[k])
+        y = np.zeros(k)
+        for i in range(k - 1, -1, -1):  # back-substitution, H upper triangular now
+            y[i] = (g[i] - h[i, i + 1 : k] @ y[i + 1 :]) / h[i, i]
+        for i in range(k):
+            _axpby(1.0, x, y[i], z[i], x)
+        if singular:
+            return x, it, False
+        if stop and abs(g[k]) <= tol:
+            return x, it, True
+        if it >= maxiter:
+            return x, it, False
+        residual(a.indptr, a.indices, a.data, x, b, r)  # restart from the true residual
+        beta = np.sqrt(dot(r, r))
+        if beta <= tol:
+            return x, it, True
+
+
 def cg(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int):
     """Preconditioned conjugate gradients (symmetric A and M).  As :func:`bicgstab`."""
     x, r, tol = _start(a, b, x0, rtol)
@@ -399,6 +488,7 @@ __all__ = [
     "VCycle",
     "Jacobi",
     "bicgstab",
+    "gmres",
     "cg",
     "matvec",
     "residual",
