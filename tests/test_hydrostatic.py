@@ -152,6 +152,17 @@ def test_pressure_stays_hydrostatic(summary):
     assert summary["pressure_error_rel"] < 0.02
 
 
+def test_pressure_stays_hydrostatic_with_gmres(tmp_path):
+    # solver.ppe = "gmres" from the case file: the same bound as bicgstab's run above
+    # (measured at 2993414 + gmres: 5.3e-5, 1.67 V-cycles a step, to bicgstab's 4.5e-5,
+    # 1.12 iterations)
+    case = load_case("hydrostatic", [*OVERRIDES, "solver.ppe=gmres"])
+    assert case.solver.ppe == "gmres"
+    summary = run(case, tmp_path)
+    assert summary["status"] == "completed"
+    assert summary["pressure_error_rel"] < 0.02
+
+
 def test_fluid_stays_still(summary):
     # Bound: the free-fall speed over one particle spacing, sqrt(2 g dx) = 0.63 m/s. A
     # particle-scale error (a particle losing its support for one spacing) gives speeds of

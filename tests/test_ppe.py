@@ -56,7 +56,7 @@ def problem():
     return _problem(32)
 
 
-COMBOS = [(m, pc) for m in ("cg", "bicgstab") for pc in ("jacobi", "amg")]
+COMBOS = [(m, pc) for m in ("cg", "bicgstab", "gmres") for pc in ("jacobi", "amg")]
 
 
 def test_matrix_is_symmetric_m_matrix(problem):
@@ -87,7 +87,7 @@ def test_manufactured_solution(problem, method, preconditioner):
     assert solver.builds == (1 if preconditioner == "amg" else 0)
 
 
-@pytest.mark.parametrize("method", ["cg", "bicgstab"])
+@pytest.mark.parametrize("method", ["cg", "bicgstab", "gmres"])
 def test_amg_needs_fewer_iterations_than_jacobi(problem, method):
     # measured on the 32 x 32 patch: cg 34 (jacobi) vs 10 (amg), bicgstab 25 vs 5
     a, b, _, _ = problem
@@ -111,6 +111,18 @@ def test_amg_hierarchy_is_reused():
         p, info = solver.solve(a, b, np.zeros_like(b))
     assert solver.builds == 1 and not info.rebuilt
     assert np.max(np.abs(p - p_exact)) < 1e-6 * P
+
+
+def test_gmres_ages_the_hierarchy_by_v_cycles():
+    # a gmres iteration is one V-cycle, a bicgstab iteration two: the limit of
+    # rebuild_iterations (bicgstab iterations) is twice as many gmres iterations
+    bi = PressureSolver("bicgstab", "amg", rebuild_iterations=4)
+    gm = PressureSolver("gmres", "amg", rebuild_iterations=4)
+    bi._fresh = gm._fresh = 1
+    assert not bi._aged(4) and bi._aged(5)
+    assert not gm._aged(8) and gm._aged(9)
+    gm._fresh = 8  # and the 1.5 x the fresh solve's count, in its own iterations
+    assert not gm._aged(12) and gm._aged(13)
 
 
 def test_dirichlet_only_system_returns_zeros():

@@ -74,7 +74,7 @@ class Time(Section):
 
 
 class Solver(Section):
-    ppe: Literal["cg", "bicgstab"] = "bicgstab"
+    ppe: Literal["cg", "bicgstab", "gmres"] = "bicgstab"
     preconditioner: Literal["jacobi", "amg"] = "amg"
     rtol: float = Field(
         1.0e-4,
@@ -92,7 +92,9 @@ class Solver(Section):
         " than 1.5 times those of the first solve after the last build); the answers differ"
         " within rtol. The paper's case at dx = 0.008 over its first 3 s (one thread): 3, 4,"
         " 5 and 12 took 2.38, 2.60, 2.72 and 4.54 iterations a step with 17, 14, 13 and 6"
-        " builds, the solve 36.8, 32.3, 35.9 and 54.7 ms a step; 4 is the cheapest",
+        " builds, the solve 36.8, 32.3, 35.9 and 54.7 ms a step; 4 is the cheapest. The"
+        " iterations are bicgstab's (two V-cycles each): with ppe = gmres (one V-cycle"
+        " each) the limit is twice this number of its iterations",
     )
     first_guess: Literal["last", "extrapolated"] = Field(
         "extrapolated",

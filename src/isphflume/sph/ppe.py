@@ -338,12 +338,16 @@ class SolveInfo:
 class PressureSolver:
     """Krylov solve of the PPE, preconditioned and warm-started (:mod:`.krylov`).
 
-    method: "cg" (symmetric matrices) or "bicgstab"; preconditioner: "jacobi" or "amg"
-    (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in numba).  The
-    hierarchy is kept from step to step, its finest level smoothing with each new
-    matrix (when it has coarser levels), and rebuilt when it has aged: when a solve needs more than
-    ``rebuild_iterations`` iterations and more than 1.5 times as many as the first solve
-    after the last build.
+    method: "cg" (symmetric matrices), "bicgstab" or "gmres" (restarted, right
+    preconditioned: one V-cycle an iteration to BiCGSTAB's two); preconditioner:
+    "jacobi" or "amg" (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in
+    numba).  The hierarchy is kept from step to step, its finest level smoothing with
+    each new matrix (when it has coarser levels), and rebuilt when it has aged: when a
+    solve needs more than ``rebuild_iterations`` iterations and more than 1.5 times as
+    many as the first solve after the last build.  The limit counts BiCGSTAB's (and
+    CG's) iterations; a GMRES iteration is one application of the preconditioner to
+    their two, so for gmres the limit is 2 ``rebuild_iterations`` applications (the same
+    number of V-cycles).  ``maxiter`` counts each method's own iterations.
 
     first_guess: "last" starts each solve from the x0 it is given (the last pressure);
     "extrapolated" from 2 x0 - x0', x0' the x0 of the solve before (the pressure
@@ -384,7 +388,9 @@ class PressureSolver:
         self._x0_before = None if before is None else np.array(before, dtype=np.float64)
 
     def _aged(self, iterations: int) -> bool:
-        limit = max(self.rebuild_iterations, 1.5 * self._fresh)
+        # gmres iterations are V-cycles, bicgstab's two V-cycles each: compare V-cycles
+        scale = 2 if self.method == "gmres" else 1
+        limit = max(scale * self.rebuild_iterations, 1.5 * self._fresh)
         return iterations > limit
 
     def _amg(self, a: sp.csr_matrix, force: bool):
@@ -431,7 +437,12 @@ class PressureSolver:
         total = 0  # iterations over every attempt
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
-        krylov_solve = krylov.cg if self.method == "cg" else krylov.bicgstab
+        if self.method == "cg":
+            krylov_solve = krylov.cg
+        elif self.method == "gmres":
+            krylov_solve = krylov.gmres
+        else:
+            krylov_solve = krylov.bicgstab
         for _attempt in range(2):
             if self.preconditioner == "amg":
                 precond = self._ml
