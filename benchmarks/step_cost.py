@@ -104,9 +104,26 @@ def kernel_clock():
     for name in ("_row_counts", "_fill"):
         wrap(ppe, name, f"ppe.{name}")
     wrap(ppe.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
-    for name in ("bicgstab", "cg", "residual", "dot", "matvec"):
+    for name in ("bicgstab", "gmres", "cg", "residual", "dot", "matvec"):
         wrap(krylov, name, f"krylov.{name}")
     wrap(krylov.VCycle, "apply", "krylov.VCycle.apply")
+    # the row above counts (and times, nested) every level's call of the recursion; this
+    # one only the whole V-cycles, the preconditioner's applications
+    vcycle_apply = krylov.VCycle.apply
+
+    def whole_vcycle(self, b, level=0):
+        if level:
+            return vcycle_apply(self, b, level)
+        t0 = time.perf_counter()
+        try:
+            return vcycle_apply(self, b, level)
+        finally:
+            entry = table["krylov.VCycle.apply (whole cycles)"]
+            entry[0] += time.perf_counter() - t0
+            entry[1] += 1
+
+    patched.append((krylov.VCycle, "apply", vcycle_apply))
+    krylov.VCycle.apply = whole_vcycle
     wrap(krylov.CSR, "diagonal_inverse", "krylov.CSR.diagonal_inverse")
     for name, obj in list(vars(model.Flume).items()):
         if callable(obj) and not name.startswith("__") and name not in ("step",):
