@@ -125,6 +125,20 @@ def test_gmres_ages_the_hierarchy_by_v_cycles():
     assert not gm._aged(12) and gm._aged(13)
 
 
+def test_gmres_fresh_count_is_the_least_of_the_first_solves(problem):
+    # a cold first solve is not what the hierarchy does warm: gmres takes the least of
+    # the first GMRES_FRESH_SOLVES solves after a build; bicgstab keeps the first's
+    a, b, p_exact, _ = problem
+    for method in ("bicgstab", "gmres"):
+        solver = PressureSolver(method, "amg", rtol=1e-8)
+        _, cold = solver.solve(a, b, np.zeros_like(b))
+        assert cold.iterations > 0 and solver._fresh == cold.iterations
+        _, warm = solver.solve(a, b, p_exact.copy())
+        assert warm.iterations == 0
+        assert solver._fresh == (0 if method == "gmres" else cold.iterations)
+        assert solver.builds == 1
+
+
 def test_dirichlet_only_system_returns_zeros():
     a, b, _, _ = _problem(10, all_dirichlet=True)
     assert np.all(b == 0.0)

@@ -334,6 +334,10 @@ class SolveInfo:
     rebuilt: bool
 
 
+#: gmres: the solves after a build whose least iteration count is the fresh one
+GMRES_FRESH_SOLVES = 3
+
+
 @dataclass
 class PressureSolver:
     """Krylov solve of the PPE, preconditioned and warm-started (:mod:`.krylov`).
@@ -347,7 +351,11 @@ class PressureSolver:
     many as the first solve after the last build.  The limit counts BiCGSTAB's (and
     CG's) iterations; a GMRES iteration is one application of the preconditioner to
     their two, so for gmres the limit is 2 ``rebuild_iterations`` applications (the same
-    number of V-cycles).  ``maxiter`` counts each method's own iterations.
+    number of V-cycles).  For gmres the first solve's count is also the least over the
+    first ``GMRES_FRESH_SOLVES`` solves after a build: a run's first two solves start
+    cold (10 V-cycles each on the paper's case at dx = 0.008, the next 4 and 3), and 1.5
+    times that kept the first hierarchy 243 steps where bicgstab rebuilt it at step 150
+    (GMRES's count grows more slowly as a hierarchy ages).  ``maxiter`` counts each method's own iterations.
 
     first_guess: "last" starts each solve from the x0 it is given (the last pressure);
     "extrapolated" from 2 x0 - x0', x0' the x0 of the solve before (the pressure
@@ -365,6 +373,7 @@ class PressureSolver:
     _ml: object = field(default=None, repr=False)
     _ml_matrix: object = field(default=None, repr=False)  # what _ml was built from
     _fresh: int = field(default=-1, repr=False)  # iterations of the first solve after a build
+    _fresh_left: int = field(default=0, repr=False)  # gmres: solves left to lower _fresh
     builds: int = 0
 
     def state(self) -> dict:
@@ -375,6 +384,7 @@ class PressureSolver:
             "builds": self.builds,
             "matrix": self._ml_matrix,
             "fresh": self._fresh,
+            "fresh_left": self._fresh_left,
             "x0_before": self._x0_before,
         }
 
@@ -384,6 +394,7 @@ class PressureSolver:
             self._amg(state["matrix"], force=True)
         self.builds = int(state["builds"])
         self._fresh = int(state.get("fresh", -1))
+        self._fresh_left = int(state.get("fresh_left", 0))
         before = state.get("x0_before")
         self._x0_before = None if before is None else np.array(before, dtype=np.float64)
 
@@ -411,6 +422,7 @@ class PressureSolver:
             self._ml = krylov.VCycle(ml.levels)  # pyamg builds, numba applies
             self._ml_matrix = a
             self._fresh = -1
+            self._fresh_left = GMRES_FRESH_SOLVES - 1 if self.method == "gmres" else 0
             self.builds += 1
             return True
         return False
@@ -459,6 +471,9 @@ class PressureSolver:
                 break
             if self._fresh < 0 and converged:
                 self._fresh = iterations
+            elif self._fresh_left > 0 and converged:  # gmres only
+                self._fresh = min(self._fresh, iterations)
+                self._fresh_left -= 1
             if rebuilt or (converged and not self._aged(iterations)):
                 break
             # an aged hierarchy: rebuild it for this matrix and solve again if it failed
