@@ -94,7 +94,10 @@ class Solver(Section):
         " 5 and 12 took 2.38, 2.60, 2.72 and 4.54 iterations a step with 17, 14, 13 and 6"
         " builds, the solve 36.8, 32.3, 35.9 and 54.7 ms a step; 4 is the cheapest. The"
         " iterations are bicgstab's (two V-cycles each): with ppe = gmres (one V-cycle"
-        " each) the limit is twice this number of its iterations",
+        " each) the limit is twice this number of its iterations. Same case, gmres: 2, 3"
+        " and 4 took 2.92, 3.57 and 4.12 V-cycles a step with 25, 16 and 14 builds, the"
+        " solve 21.0-21.7, 22.1-23.3 and 25.0-26.2 ms a step (bicgstab with 4: 4.50"
+        " V-cycles, 15 builds, 25.7-26.1 ms; two runs each, README, The pressure solve)",
     )
     first_guess: Literal["last", "extrapolated"] = Field(
         "extrapolated",
