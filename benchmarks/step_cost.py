@@ -52,7 +52,7 @@ import resource
 import time
 
 # isphflume first: it pins BLAS to one thread before numpy loads it (pyamg's set-up on
-# OpenBLAS's threads beside another job took 0.5-2 s a build instead of 0.07-0.1 s)
+# OpenBLAS's threads beside another job took 0.5-2.4 s a build instead of 0.07-0.1 s)
 import isphflume  # noqa: F401
 
 # isort: split

@@ -173,6 +173,8 @@ def test_fluid_stays_still(summary):
     bound = 0.1 * np.sqrt(2.0 * G * DX)
     history = np.array(summary["max_speed_history"])
     assert history[:, 1].max() < bound
+    # and the run does not warn (diagnostics.health): still water's E - W is round-off
+    assert summary["warnings"] == []
 
 
 def test_deep_tank_stays_still(tmp_path):

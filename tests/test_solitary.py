@@ -124,6 +124,7 @@ def test_the_wall_guard_hardly_fires(summary):
     # measured 87 particle-steps in 353 steps (of some 2 400 fluid particles); the same
     # hold along the whole bed counted 414
     assert 0 < corr["shift_wall_hold"] <= 0.5 * summary["steps"]
+    assert summary["warnings"] == []  # nor did the scheme create energy (diagnostics.health)
 
 
 def test_celerity_stops_where_the_end_wall_starts():

@@ -167,7 +167,12 @@ def _run_body(folder: Path, level: int = 2) -> str:
     if not isinstance(summary, dict):
         summary = {"status": "unreadable", "reason": "summary.json is not a JSON object"}
     parts = [_status(summary)]
-    warnings = summary.get("warnings") or []  # diagnostics.health
+    warnings = summary.get("warnings")  # diagnostics.health (computed for an older run)
+    if warnings is None and summary.get("status") == "completed":
+        from .diagnostics.health import run_warnings
+
+        warnings = run_warnings(summary)
+    warnings = warnings or []
     if warnings:
         items = "".join(f"<li>{_e(w)}</li>" for w in warnings)
         parts.append(f'<p class="failed">Warnings</p><ul>{items}</ul>')

@@ -89,9 +89,10 @@ class Solver(Section):
         4,
         ge=1,
         description="rebuild the AMG hierarchy when a solve takes more iterations (and more"
-        " than 1.5 times those of the first solve after the last build); the answers differ"
-        " within rtol. The paper's case at dx = 0.008 over its first 3 s (one thread): 3, 4,"
-        " 5 and 12 took 2.38, 2.60, 2.72 and 4.54 iterations a step with 17, 14, 13 and 6"
+        " than 1.5 times those of the first solve after the last build; with gmres the least"
+        " of the first 3); the answers differ within rtol. The paper's case at dx = 0.008"
+        " over its first 3 s (one thread, the step of session 12): 3, 4, 5 and 12 took"
+        " 2.38, 2.60, 2.72 and 4.54 iterations a step with 17, 14, 13 and 6"
         " builds, the solve 36.8, 32.3, 35.9 and 54.7 ms a step; 4 is the cheapest. The"
         " iterations are bicgstab's (two V-cycles each): with ppe = gmres (one V-cycle"
         " each) the limit is twice this number of its iterations. Same case, gmres: 2, 3"

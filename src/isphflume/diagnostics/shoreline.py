@@ -42,9 +42,10 @@ def synolakis_runup(epsilon: float, slope: float) -> float:
 
 
 def synolakis_breaking_limit(slope: float) -> float:
-    """The largest H/h for which Synolakis' (1987) non-breaking run-up law holds on a
-    beach of rise over run ``slope``: 0.818 (cot beta)^(-10/9) (0.030 on his 1:19.85
-    beach); a larger wave breaks and the law does not apply to it."""
+    """The largest H/h for which Synolakis' (1987) non-breaking run-up law is valid on
+    a beach of rise over run ``slope``, by his asymptotic theory: 0.818 (cot
+    beta)^(-10/9) (0.030 on his 1:19.85 beach; in his laboratory waves broke on the
+    run-up from about 0.045).  The law is not meant for a larger wave."""
     return 0.818 * (1.0 / slope) ** (-10.0 / 9.0)
 
 

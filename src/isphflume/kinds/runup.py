@@ -125,7 +125,7 @@ class Runup(Solitary):
 
         shore = summary.get("shoreline") or {}
         law, name = shore.get("runup_max_over_h_law"), "Synolakis (1987), non-breaking"
-        if shore.get("breaks"):
+        if shore.get("breaks") and law is not None:
             # no error against a law for waves that do not break: its value, and why not
             name = (
                 f"Synolakis (1987), non-breaking, {law:.3g}: not for this wave (H/h above"

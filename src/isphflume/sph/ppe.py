@@ -355,7 +355,8 @@ class PressureSolver:
     first ``GMRES_FRESH_SOLVES`` solves after a build: a run's first two solves start
     cold (10 V-cycles each on the paper's case at dx = 0.008, the next 4 and 3), and 1.5
     times that kept the first hierarchy 243 steps where bicgstab rebuilt it at step 150
-    (GMRES's count grows more slowly as a hierarchy ages).  ``maxiter`` counts each method's own iterations.
+    (GMRES's count grows more slowly as a hierarchy ages).  ``maxiter`` counts each
+    method's own iterations.
 
     first_guess: "last" starts each solve from the x0 it is given (the last pressure);
     "extrapolated" from 2 x0 - x0', x0' the x0 of the solve before (the pressure
