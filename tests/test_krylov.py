@@ -84,7 +84,9 @@ def test_dot_is_the_dot_product():
         assert krylov.dot(a, b) == pytest.approx(float(np.dot(a, b)), rel=1e-12, abs=1e-12)
 
 
-def test_the_same_bits_on_one_thread_and_on_all():
+@pytest.mark.parametrize("method", ["bicgstab", "gmres"])
+def test_the_same_bits_on_one_thread_and_on_all(method):
+    solve = getattr(krylov, method)
     a = poisson(60, convection=0.2)
     b = np.random.default_rng(4).standard_normal(a.shape[0])
     pre = vcycle(a)
@@ -92,9 +94,9 @@ def test_the_same_bits_on_one_thread_and_on_all():
     threads = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        x1, it1, _ = krylov.bicgstab(m, b, np.zeros_like(b), pre, 1e-8, 500)
+        x1, it1, _ = solve(m, b, np.zeros_like(b), pre, 1e-8, 500)
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-        xn, itn, _ = krylov.bicgstab(m, b, np.zeros_like(b), pre, 1e-8, 500)
+        xn, itn, _ = solve(m, b, np.zeros_like(b), pre, 1e-8, 500)
     finally:
         numba.set_num_threads(threads)
     assert it1 == itn
@@ -261,20 +263,3 @@ def test_gmres_stops_on_an_invariant_space():
     x, iterations, ok = krylov.gmres(m, b, np.zeros(60), krylov.Jacobi(np.ones(60)), 1e-14, 50)
     assert ok and iterations == 3
     np.testing.assert_allclose(x, b / a.diagonal(), rtol=1e-12)
-
-
-def test_gmres_the_same_bits_on_one_thread_and_on_all():
-    a = poisson(60, convection=0.2)
-    b = np.random.default_rng(4).standard_normal(a.shape[0])
-    pre = vcycle(a)
-    m = krylov.CSR.of(a)
-    threads = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        x1, it1, _ = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 500)
-        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-        xn, itn, _ = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 500)
-    finally:
-        numba.set_num_threads(threads)
-    assert it1 == itn
-    assert np.array_equal(x1, xn)
