@@ -13,10 +13,11 @@ the table and the report shows them.  Two checks:
   run is flagged once E - W has grown from its first value by more than ENERGY_CREATED
   of the energy put in (J/m: the paddle's work, the potential energy released (a dam
   break) or twice the kinetic energy at the start (a wave placed in the flume: half
-  kinetic, half potential), whichever is largest) and by more than NOISE_FLOOR of the fluid's potential energy (still water's
-  round-off).  The paper's case at dx = 0.008 ends at +1.8 % of
-  the paddle's work and the eps sweep's runs at +1.1 to +3.0 % (README, Status): 10 %
-  is past them all.  It is a flag, not physics: nothing in the run reads it.
+  kinetic, half potential), whichever is largest) and by more than NOISE_FLOOR of the
+  fluid's potential energy (still water's round-off).  The paper's case at dx = 0.008
+  ends at +1.8 % of the paddle's work and the eps sweep's runs at +1.1 to +3.0 %
+  (README, Status): 10 % is past them all.  It is a flag, not physics: nothing in the
+  run reads it.
 - **Safeguards fired.** ``corrections.wall_putback`` and ``corrections.box_clamp`` move
   particles outside the equations (README, "No hidden hands"); a run that needed them
   says how often.
