@@ -267,12 +267,9 @@ class Run:
         """What to know before trusting the run's numbers (:mod:`isphflume.diagnostics.health`:
         energy the scheme created, safeguards that fired); [] when none.  A run written
         before the warnings existed has them computed from its summary."""
-        from isphflume.diagnostics.health import run_warnings
+        from isphflume.diagnostics.health import warnings_of
 
-        summary = self.summary
-        if "warnings" in summary:
-            return list(summary["warnings"])
-        return run_warnings(summary)
+        return warnings_of(self.summary)
 
     @cached_property
     def results(self) -> list[ResultRow]:

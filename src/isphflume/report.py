@@ -167,12 +167,9 @@ def _run_body(folder: Path, level: int = 2) -> str:
     if not isinstance(summary, dict):
         summary = {"status": "unreadable", "reason": "summary.json is not a JSON object"}
     parts = [_status(summary)]
-    warnings = summary.get("warnings")  # diagnostics.health (computed for an older run)
-    if warnings is None and summary.get("status") == "completed":
-        from .diagnostics.health import run_warnings
+    from .diagnostics.health import warnings_of
 
-        warnings = run_warnings(summary)
-    warnings = warnings or []
+    warnings = warnings_of(summary)  # computed for a run written before they existed
     if warnings:
         items = "".join(f"<li>{_e(w)}</li>" for w in warnings)
         parts.append(f'<p class="failed">Warnings</p><ul>{items}</ul>')

@@ -28,7 +28,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["ENERGY_CREATED", "NOISE_FLOOR", "SAFEGUARDS", "energy_created", "run_warnings"]
+__all__ = [
+    "ENERGY_CREATED",
+    "NOISE_FLOOR",
+    "SAFEGUARDS",
+    "energy_created",
+    "run_warnings",
+    "warnings_of",
+]
 
 #: a run is flagged when the scheme has created this fraction of the energy put in
 ENERGY_CREATED = 0.10
@@ -104,3 +111,10 @@ def run_warnings(summary: dict[str, Any]) -> list[str]:
             " README, 'No hidden hands')"
         )
     return out
+
+
+def warnings_of(summary: dict[str, Any]) -> list[str]:
+    """A summary's stored ``warnings``, or, for a run written before they existed,
+    :func:`run_warnings` of it."""
+    stored = summary.get("warnings")
+    return list(stored) if stored is not None else run_warnings(summary)
