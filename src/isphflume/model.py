@@ -23,6 +23,8 @@ one method a stage, in the leapfrog (drift-kick-drift, Stormer-Verlet) form by d
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eq. 9): the consistent gradient over
                 the same neighbours as the Laplacian, or eq. 15 with its treatments
                 (:func:`isphflume.sph.eq15.eq15_gradient`); a splash feels no pressure
+6b. reproject   with sph.projection_passes > 1: the divergence u^{n+1} keeps, projected
+                once more with one V-cycle of the same matrix (Flume.reproject)
 7. move         r^{n+1} = r^{n+1/2} + dt/2 u^{n+1} (or, with the forces at r^n,
                 r^n + dt (u^n + u^{n+1})/2 or eq. 10's r^n + dt u^{n+1}), plus the Fickian shift
                 (Lind et al. 2012), along the surface within a support of it; the paddle
@@ -182,6 +184,9 @@ class Flume:
         p, pd, info = self.solve(nb, reg, source, accel, offset, dt, clock)
         gx, gz = self.pressure_gradient(nb, reg, p, pd)
         self.correct(reg, us, ws, gx, gz, p, dt)
+        for _ in range(self.physics.projection_passes - 1):
+            hx, hz = self.reproject(nb, reg, dt)
+            gx, gz = gx + hx, gz + hz
         if self.absorber is not None:
             pa = self.particles
             self.corrections["absorber"] += self.absorber.damp(pa.x, pa.u, pa.w, self.fluid, dt)
@@ -320,18 +325,55 @@ class Flume:
         """u^{n+1} = u* - dt/rho grad p (eq. 9) on fluid; walls keep their prescribed
         velocity.  Also books the work the paddle's pressure did over the step."""
         pa, ph, f = self.particles, self.physics, self.fluid
-        if self.paddle is not None:
-            # the paddle's wall particles' pressure on a face dx long, along the normal
-            # into the fluid, times the paddle's velocity
-            mv = pa.moving & (pa.kind == WALL)
-            force_x = float(np.sum(p[mv] * self.normal_x[mv])) * ph.dx
-            self.paddle_work += (
-                force_x * self._paddle_at.velocity(self.paddle, self.time + 0.5 * dt) * dt
-            )
+        self._book_paddle_work(p, dt)
         pa.u[f] = us[f] - dt / ph.density * gx[f]
         pa.w[f] = ws[f] - dt / ph.density * gz[f]
         pa.u[~f] = us[~f]
         pa.w[~f] = ws[~f]
+
+    def _book_paddle_work(self, p, dt: float) -> None:
+        """Add the work (J/m) the pressure p (Pa) on the paddle did over the step: its
+        wall particles' pressure on a face dx long, along the normal into the fluid,
+        times the paddle's velocity at the step's midpoint."""
+        if self.paddle is None:
+            return
+        pa = self.particles
+        mv = pa.moving & (pa.kind == WALL)
+        force_x = float(np.sum(p[mv] * self.normal_x[mv])) * self.physics.dx
+        self.paddle_work += (
+            force_x * self._paddle_at.velocity(self.paddle, self.time + 0.5 * dt) * dt
+        )
+
+    # 6b. reproject ------------------------------------------------------------------
+    def reproject(self, nb, reg: Regions, dt: float):
+        """A further pass of the projection (sph.projection_passes > 1), after correct.
+
+        The divergence u^{n+1} still has on the rows where the PPE asks for none,
+        -(rho/dt) (div u^{n+1} - s) (:func:`.ppe_source.divergence_source`, the source
+        stage's operator), is the right-hand side of the step's matrix with homogeneous
+        wall, surface and Dirichlet rows; one application of the solve's preconditioner
+        (one V-cycle) solves it approximately for phi (Pa); then u^{n+1} -= dt/rho
+        grad phi with the correct stage's gradient, and p += phi.  Returns grad phi (Pa/m).
+
+        Why: the projection is approximate (the divergence of the discrete gradient is
+        not the PPE's Laplacian), so u^{n+1} keeps part of the divergence it was to lose
+        (0.52 of it, rms over the interior rows, on the placed eps = 0.6 wave at
+        dx = 0.02), and the particles drift with it for a step.  A pass is one step of
+        defect correction towards the exact projection div(grad p) = (rho/dt) div u*
+        (README, "The time step and the shift's coefficient")."""
+        pa, ph, f = self.particles, self.physics, self.fluid
+        source = ppe_source.divergence_source(self, nb, reg, pa.u, pa.w, dt)
+        rows = f & ~reg.dirichlet & (reg.depth <= 0.0)
+        phi = np.zeros(pa.n)
+        phi[self.active] = self.solver.precondition(np.where(rows, source, 0.0)[self.active])
+        phi[reg.dirichlet] = 0.0
+        phi[self.dummy] = phi[self.dummy_wall]
+        gx, gz = self.pressure_gradient(nb, reg, phi, phi)
+        self._book_paddle_work(phi, dt)
+        pa.u[f] -= dt / ph.density * gx[f]
+        pa.w[f] -= dt / ph.density * gz[f]
+        pa.p = pa.p + phi
+        return gx, gz
 
     # 7. move ------------------------------------------------------------------------
     def move(self, nb, reg: Regions, dt: float) -> None:

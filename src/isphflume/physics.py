@@ -43,6 +43,7 @@ class Physics:
     position_update: str = "leapfrog"
     wall_flow: str = "wall"
     divergence_free_at: str = "end"
+    projection_passes: int = 1  # PPE projections a step (Flume.reproject after the first)
     gradient_intercept: str = "fitted"
     free_surface_pressure: str = "extrapolated"
     wall_guard: bool = True
@@ -96,6 +97,7 @@ class Physics:
             position_update=s.position_update,
             wall_flow=s.wall_flow,
             divergence_free_at=s.divergence_free_at,
+            projection_passes=s.projection_passes,
             gradient_intercept=s.gradient_intercept,
             free_surface_pressure=s.free_surface_pressure,
             wall_guard=s.wall_guard,

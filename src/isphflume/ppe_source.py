@@ -35,24 +35,7 @@ def source(flume, nb, reg: Regions, us, ws, dt: float):
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, flume.fluid, ~reg.dry,
             cs.DET_MIN,
         )  # fmt: skip
-    f = flume.fluid
-    if flume.consistent and ph.divergence == "corrected":
-        # div u* = tr(L grad u*), the kernel-gradient-corrected difference form over
-        # the fluid neighbours (L from the fluid alone: the walls' flow enters
-        # through their Neumann rows): exact for a linear u* on any support, 0 for
-        # a uniform one (still water's dt g)
-        # (both corrected gradients' sums in one pass: sph.fused, the same bits)
-        div_us = fused.corrected_divergence(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, us, ws, f, f, *reg.lfluid[:3]
-        )
-    else:
-        div_us = op.projection_source(
-            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, us, ws, flume.fluid
-        )
-    source = -(rho / dt) * div_us  # the matrix is minus the Laplacian
-    if ph.divergence_free_at == "end":
-        # div u^{n+1} = s here, so that it is 0 at the step's end
-        source += (rho / dt) * flume.step_end_divergence(reg, dt)
+    source = divergence_source(flume, nb, reg, us, ws, dt)
     if ph.density_correction > 0:
         # density-invariant term after Asai et al. (2012), lap p += gamma (rho0 - rho*)/dt^2
         # with rho* = rho sum_j V_j W_ij; written as relaxation over tau = sqrt(h/g), i.e.
@@ -85,6 +68,31 @@ def source(flume, nb, reg: Regions, us, ws, dt: float):
     return source, (accel_x, accel_z), offset
 
 
+def divergence_source(flume, nb, reg: Regions, u, w, dt: float):
+    """-(rho/dt) (div u - s) on the fluid (Pa/m^2; 0 elsewhere), s the step-end
+    divergence when sph.divergence_free_at = "end": the fluid rows' right-hand side
+    before the walls' terms, for u* (the source stage) or for u^{n+1} (what a further
+    pass of the projection removes, :meth:`~isphflume.model.Flume.reproject`)."""
+    ph = flume.physics
+    f = flume.fluid
+    if flume.consistent and ph.divergence == "corrected":
+        # div u = tr(L grad u), the kernel-gradient-corrected difference form over
+        # the fluid neighbours (L from the fluid alone: the walls' flow enters
+        # through their Neumann rows): exact for a linear u on any support, 0 for
+        # a uniform one (still water's dt g)
+        # (both corrected gradients' sums in one pass: sph.fused, the same bits)
+        div_u = fused.corrected_divergence(
+            nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, u, w, f, f, *reg.lfluid[:3]
+        )
+    else:
+        div_u = op.projection_source(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, u, w, f)
+    source = -(ph.density / dt) * div_u  # the matrix is minus the Laplacian
+    if ph.divergence_free_at == "end":
+        # div u^{n+1} = s here, so that it is 0 at the step's end
+        source += (ph.density / dt) * flume.step_end_divergence(reg, dt)
+    return source
+
+
 def step_end_divergence(flume, reg: Regions, dt: float):
     """The divergence s (1/s) to give u^{n+1} where the PPE is solved so that it is
     divergence-free at the step's end (sph.divergence_free_at = "end").
@@ -105,4 +113,4 @@ def step_end_divergence(flume, reg: Regions, dt: float):
     return np.where(flume.fluid & ok, -dt * (gux * gwz - guz * gwx), 0.0)
 
 
-__all__ = ["source", "step_end_divergence"]
+__all__ = ["divergence_source", "source", "step_end_divergence"]

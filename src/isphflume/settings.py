@@ -290,6 +290,17 @@ class SPH(Section):
         " a second and the wave loses height). Derived for the leapfrog and eq. 10; with"
         " the trapezoid update it halves that error, no more",
     )
+    projection_passes: int = Field(
+        1,
+        ge=1,
+        le=4,
+        description="projections a step: 1, the paper's one PPE solve; each further pass"
+        " projects the divergence u^n+1 still has with the same matrix and one V-cycle of"
+        " its preconditioner (Flume.reproject). Measured (README, 'The time step and the"
+        " shift's coefficient'): 2 passes take the eps = 0.6 crest's departure from 5.24"
+        " to 4.58 % at dx = 0.01 and make it a third as sensitive to dt, but the paper's"
+        " case then decays at -0.13 % of H a second (-0.02 with 1); not the default",
+    )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",
         description="with the consistent gradient: the value at a fluid particle the"

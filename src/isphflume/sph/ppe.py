@@ -376,6 +376,14 @@ class PressureSolver:
     _fresh: int = field(default=-1, repr=False)  # iterations of the first solve after a build
     _fresh_left: int = field(default=0, repr=False)  # gmres: solves left to lower _fresh
     builds: int = 0
+    _last_precond: object = field(default=None, repr=False)  # the last solve's
+
+    def precondition(self, b: np.ndarray) -> np.ndarray:
+        """x ~ A^-1 b by one application of the last solve's preconditioner (one V-cycle
+        over that solve's matrix, or Jacobi's D^-1): an approximate solve with it."""
+        if self._last_precond is None:
+            raise RuntimeError("precondition() needs a solve first")
+        return self._last_precond.apply(np.ascontiguousarray(b, dtype=np.float64))
 
     def state(self) -> dict:
         """What a checkpoint needs to resume the same solves: the build count, the
@@ -481,6 +489,7 @@ class PressureSolver:
             rebuilt = self._amg(a, force=True)
             if converged:
                 break
+        self._last_precond = precond
         if not converged:
             raise PPESolveError(
                 f"PPE solve ({self.method}, {self.preconditioner}) did not converge:"
