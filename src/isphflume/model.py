@@ -41,7 +41,8 @@ velocity carried to the wall line (sph.wall_flow = "wall") or each neighbour's o
 A step is a plain method over flat arrays: a test can build a Flume from ten particles.
 The longer stages live in their own modules, each a function of the flume that its
 method here calls: :mod:`.regions` (classify, :class:`Regions`), :mod:`.prediction`
-(predict), :mod:`.ppe_source` (source), :mod:`.shifting` (the shift) and :mod:`.guards`
+(predict), :mod:`.ppe_source` (source), :mod:`.reprojection` (a further projection
+pass), :mod:`.shifting` (the shift) and :mod:`.guards`
 (the wall guard, the box clamp); :mod:`.physics` holds :class:`Physics` and
 :mod:`.paddle` the paddle's protocol.  Every name of theirs that was this module's is
 still importable from it.
@@ -55,7 +56,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import guards, ppe_source, prediction, regions, shifting
+from . import guards, ppe_source, prediction, regions, reprojection, shifting
 from .absorber import Absorber
 from .geometry import stretched_half_layer, wall_normals
 from .paddle import Paddle, PaddleAt
@@ -346,34 +347,10 @@ class Flume:
 
     # 6b. reproject ------------------------------------------------------------------
     def reproject(self, nb, reg: Regions, dt: float):
-        """A further pass of the projection (sph.projection_passes > 1), after correct.
-
-        The divergence u^{n+1} still has on the rows where the PPE asks for none,
-        -(rho/dt) (div u^{n+1} - s) (:func:`.ppe_source.divergence_source`, the source
-        stage's operator), is the right-hand side of the step's matrix with homogeneous
-        wall, surface and Dirichlet rows; one application of the solve's preconditioner
-        (one V-cycle) solves it approximately for phi (Pa); then u^{n+1} -= dt/rho
-        grad phi with the correct stage's gradient, and p += phi.  Returns grad phi (Pa/m).
-
-        Why: the projection is approximate (the divergence of the discrete gradient is
-        not the PPE's Laplacian), so u^{n+1} keeps part of the divergence it was to lose
-        (0.52 of it, rms over the interior rows, on the placed eps = 0.6 wave at
-        dx = 0.02), and the particles drift with it for a step.  A pass is one step of
-        defect correction towards the exact projection div(grad p) = (rho/dt) div u*
-        (README, "The time step and the shift's coefficient")."""
-        pa, ph, f = self.particles, self.physics, self.fluid
-        source = ppe_source.divergence_source(self, nb, reg, pa.u, pa.w, dt)
-        rows = f & ~reg.dirichlet & (reg.depth <= 0.0)
-        phi = np.zeros(pa.n)
-        phi[self.active] = self.solver.precondition(np.where(rows, source, 0.0)[self.active])
-        phi[reg.dirichlet] = 0.0
-        phi[self.dummy] = phi[self.dummy_wall]
-        gx, gz = self.pressure_gradient(nb, reg, phi, phi)
-        self._book_paddle_work(phi, dt)
-        pa.u[f] -= dt / ph.density * gx[f]
-        pa.w[f] -= dt / ph.density * gz[f]
-        pa.p = pa.p + phi
-        return gx, gz
+        """A further pass of the projection (sph.projection_passes > 1), after correct:
+        the divergence u^{n+1} keeps, projected once more with one V-cycle of the step's
+        matrix (:func:`.reprojection.reproject`).  Returns grad phi (Pa/m)."""
+        return reprojection.reproject(self, nb, reg, dt)
 
     # 7. move ------------------------------------------------------------------------
     def move(self, nb, reg: Regions, dt: float) -> None:
