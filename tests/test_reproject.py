@@ -79,9 +79,23 @@ def test_still_water_stays_still_with_a_second_pass():
         speeds.append(float(np.hypot(flume.particles.u, flume.particles.w)[flume.fluid].max()))
     # measured after 50 steps: 3.4e-5 m/s with one pass, 1.2e-5 with two; a pass that
     # stirred still water would show here
+    assert speeds[1] != speeds[0]  # the pass ran
     assert speeds[1] < max(2.0 * speeds[0], 1e-5), speeds
 
 
-def test_the_number_of_passes_is_checked():
+@pytest.mark.parametrize("passes", [0, 5])
+def test_the_number_of_passes_is_checked(passes):
     with pytest.raises(CaseError):
-        load_case("solitary", ["sph.projection_passes=0"])
+        load_case("solitary", [f"sph.projection_passes={passes}"])
+
+
+@pytest.mark.parametrize(
+    "sets", [["sph.scheme=eq15"], ["sph.scheme=paper"], ["sph.density_correction=0.5"]]
+)
+def test_further_passes_need_a_gradient_linear_in_p(sets):
+    # eq. 15's gradient (its hydrostatic correction, repulsion cap, wall floor) is not
+    # linear in p, and the pass leaves the density-invariant term out of its right-hand
+    # side: the combination is refused, not run wrong
+    with pytest.raises(CaseError, match="projection_passes"):
+        load_case("solitary", [*sets, "sph.projection_passes=2"])
+    load_case("solitary", sets)  # one pass: fine

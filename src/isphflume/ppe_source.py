@@ -5,7 +5,8 @@ step-end divergence that makes u^{n+1} divergence-free at the step's end), the
 density-invariant relaxation when on, the walls' (g - a_wall) of their Neumann rows and
 the dummies' hydrostatic offsets.  :func:`source` is the body of
 :meth:`isphflume.model.Flume.source` and :func:`step_end_divergence` of the method of
-that name, over that flume's state.  Units: SI (source Pa/m^2, s 1/s, accelerations
+that name, over that flume's state; :func:`divergence_source`, the fluid rows' part,
+is also what a further projection pass removes (:mod:`.reprojection`).  Units: SI (source Pa/m^2, s 1/s, accelerations
 m/s^2, offsets Pa).
 """
 
@@ -71,8 +72,9 @@ def source(flume, nb, reg: Regions, us, ws, dt: float):
 def divergence_source(flume, nb, reg: Regions, u, w, dt: float):
     """-(rho/dt) (div u - s) on the fluid (Pa/m^2; 0 elsewhere), s the step-end
     divergence when sph.divergence_free_at = "end": the fluid rows' right-hand side
-    before the walls' terms, for u* (the source stage) or for u^{n+1} (what a further
-    pass of the projection removes, :meth:`~isphflume.model.Flume.reproject`)."""
+    before the density-invariant term and the walls' and dummies' terms, for u* (the
+    source stage) or for u^{n+1} (what a further pass of the projection removes,
+    :meth:`~isphflume.model.Flume.reproject`)."""
     ph = flume.physics
     f = flume.fluid
     if flume.consistent and ph.divergence == "corrected":

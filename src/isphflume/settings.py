@@ -295,11 +295,13 @@ class SPH(Section):
         ge=1,
         le=4,
         description="projections a step: 1, the paper's one PPE solve; each further pass"
-        " projects the divergence u^n+1 still has with the same matrix and one V-cycle of"
-        " its preconditioner (Flume.reproject). Measured (README, 'The time step and the"
-        " shift's coefficient'): 2 passes take the eps = 0.6 crest's departure from 5.24"
-        " to 4.58 % at dx = 0.01 and make it a third as sensitive to dt, but the paper's"
-        " case then decays at -0.13 % of H a second (-0.02 with 1); not the default",
+        " projects the divergence u^n+1 still has with the same matrix and one"
+        " application of its preconditioner (one V-cycle; Flume.reproject). Needs the"
+        " consistent gradient (linear in p) and no density-invariant term. Measured"
+        " (README, 'Where the temporal error comes from'): 2 passes take the eps = 0.6"
+        " crest's departure from 5.24 to 4.58 % at dx = 0.01 and make it a third as"
+        " sensitive to dt, but the paper's case then loses 0.13 % of H a second (0.02"
+        " with 1); not the default",
     )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",
@@ -378,6 +380,21 @@ class SPH(Section):
         " half support mirrored with p antisymmetric about the surface (mirrored), or the"
         " plain kernel sum (kernel, the paper: still water's top row falls at ~g/2)",
     )
+
+    @model_validator(mode="after")
+    def _passes_need_a_linear_gradient(self):
+        # a further pass corrects u with grad phi, which is the correction only where the
+        # gradient is linear in p (eq. 15's hydrostatic correction, repulsion cap and wall
+        # floor are not) and where the first solve's right-hand side was the divergence
+        # alone (the density-invariant term is left out of the pass's)
+        if self.projection_passes > 1 and (
+            self.gradient != "consistent" or self.density_correction > 0
+        ):
+            raise ValueError(
+                "sph.projection_passes > 1 needs sph.gradient = 'consistent' and"
+                " sph.density_correction = 0"
+            )
+        return self
 
     @model_validator(mode="before")
     @classmethod

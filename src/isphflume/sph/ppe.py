@@ -376,14 +376,20 @@ class PressureSolver:
     _fresh: int = field(default=-1, repr=False)  # iterations of the first solve after a build
     _fresh_left: int = field(default=0, repr=False)  # gmres: solves left to lower _fresh
     builds: int = 0
-    _last_precond: object = field(default=None, repr=False)  # the last solve's
+    # the preconditioner the last solve applied, set up for that solve's matrix; None
+    # when that solve had nothing to solve (b = 0)
+    _last_precond: object = field(default=None, repr=False)
 
     def precondition(self, b: np.ndarray) -> np.ndarray:
-        """x ~ A^-1 b by one application of the last solve's preconditioner (one V-cycle
-        over that solve's matrix, or Jacobi's D^-1): an approximate solve with it."""
+        """x ~ A^-1 b, A the last solve's matrix, by one application of that solve's
+        preconditioner: one V-cycle whose finest level smooths with A (a hierarchy of a
+        single level, at most 200 unknowns, is the dense inverse of the matrix it was
+        built from), or Jacobi's D^-1.  Zeros when the last solve had b = 0 (no
+        preconditioner was set up for its matrix)."""
+        b = np.ascontiguousarray(b, dtype=np.float64)
         if self._last_precond is None:
-            raise RuntimeError("precondition() needs a solve first")
-        return self._last_precond.apply(np.ascontiguousarray(b, dtype=np.float64))
+            return np.zeros_like(b)
+        return self._last_precond.apply(b)
 
     def state(self) -> dict:
         """What a checkpoint needs to resume the same solves: the build count, the
@@ -450,6 +456,7 @@ class PressureSolver:
         b = np.ascontiguousarray(b, dtype=np.float64)
         bnorm = float(np.sqrt(krylov.dot(b, b)))
         if bnorm == 0.0:
+            self._last_precond = None
             return np.zeros_like(b), SolveInfo(0, 0.0, 0.0, False)
         m = krylov.CSR.of(a)
         if dinv is None:
