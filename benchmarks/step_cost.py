@@ -74,7 +74,7 @@ def kernel_clock():
     patched and restored (callers look them up at call time)."""
     import isphflume.model as model
     import isphflume.regions as regions
-    from isphflume.sph import consistent, fused, krylov, neighbours, operators, ppe
+    from isphflume.sph import consistent, fused, krylov, multigrid, neighbours, operators, ppe
 
     table = collections.defaultdict(lambda: [0.0, 0])
     patched = []
@@ -111,10 +111,10 @@ def kernel_clock():
     wrap(ppe.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
     for name in ("bicgstab", "gmres", "cg", "residual", "dot", "matvec"):
         wrap(krylov, name, f"krylov.{name}")
-    wrap(krylov.VCycle, "apply", "krylov.VCycle.apply")
+    wrap(multigrid.VCycle, "apply", "multigrid.VCycle.apply")
     # the row above counts (and times, nested) every level's call of the recursion; this
     # one only the whole V-cycles, the preconditioner's applications
-    vcycle_apply = krylov.VCycle.apply
+    vcycle_apply = multigrid.VCycle.apply
 
     def whole_vcycle(self, b, level=0):
         if level:
@@ -123,12 +123,12 @@ def kernel_clock():
         try:
             return vcycle_apply(self, b, level)
         finally:
-            entry = table["krylov.VCycle.apply (whole cycles)"]
+            entry = table["multigrid.VCycle.apply (whole cycles)"]
             entry[0] += time.perf_counter() - t0
             entry[1] += 1
 
-    patched.append((krylov.VCycle, "apply", vcycle_apply))
-    krylov.VCycle.apply = whole_vcycle
+    patched.append((multigrid.VCycle, "apply", vcycle_apply))
+    multigrid.VCycle.apply = whole_vcycle
     wrap(krylov.CSR, "diagonal_inverse", "krylov.CSR.diagonal_inverse")
     for name, obj in list(vars(model.Flume).items()):
         if callable(obj) and not name.startswith("__") and name not in ("step",):

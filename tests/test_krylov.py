@@ -9,7 +9,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from isphflume.sph import krylov
+from isphflume.sph import krylov, multigrid
 
 
 def poisson(n: int, convection: float = 0.0) -> sp.csr_matrix:
@@ -23,7 +23,7 @@ def poisson(n: int, convection: float = 0.0) -> sp.csr_matrix:
 
 def vcycle(a):
     np.random.seed(0)
-    return krylov.VCycle(pyamg.smoothed_aggregation_solver(a, max_coarse=50).levels)
+    return multigrid.VCycle(pyamg.smoothed_aggregation_solver(a, max_coarse=50).levels)
 
 
 @pytest.mark.parametrize("method", ["cg", "bicgstab"])
@@ -33,7 +33,7 @@ def test_symmetric_poisson_is_solved(method, pre):
     rng = np.random.default_rng(1)
     b = rng.standard_normal(a.shape[0])
     m = krylov.CSR.of(a)
-    precond = vcycle(a) if pre == "amg" else krylov.Jacobi(m.diagonal_inverse())
+    precond = vcycle(a) if pre == "amg" else multigrid.Jacobi(m.diagonal_inverse())
     solve = krylov.cg if method == "cg" else krylov.bicgstab
     x, iterations, ok = solve(m, b, np.zeros_like(b), precond, 1e-10, 2000)
     assert ok
@@ -109,9 +109,9 @@ def test_the_zero_start_sweep_is_the_forward_sweep_from_zero():
     b = np.random.default_rng(6).standard_normal(a.shape[0])
     dinv = m.diagonal_inverse()
     x = np.zeros_like(b)
-    krylov.gauss_seidel(m.indptr, m.indices, m.data, dinv, x, b, True)
+    multigrid.gauss_seidel(m.indptr, m.indices, m.data, dinv, x, b, True)
     y = np.full_like(b, np.nan)  # whatever it holds is overwritten
-    krylov.gauss_seidel_from_zero(m.indptr, m.indices, m.data, dinv, y, b)
+    multigrid.gauss_seidel_from_zero(m.indptr, m.indices, m.data, dinv, y, b)
     np.testing.assert_array_equal(x, y)
     # and a sweep reduces the error of a diagonally dominant system
     exact = spla.spsolve(a.tocsc(), b)
@@ -123,7 +123,7 @@ def test_a_breakdown_is_reported_not_raised():
     a = sp.csr_matrix(np.array([[0.0, 1.0], [-1.0, 0.0]]))
     m = krylov.CSR.of(a)
     b = np.array([1.0, 0.0])
-    _, _, ok = krylov.bicgstab(m, b, np.zeros(2), krylov.Jacobi(m.diagonal_inverse()), 1e-8, 10)
+    _, _, ok = krylov.bicgstab(m, b, np.zeros(2), multigrid.Jacobi(m.diagonal_inverse()), 1e-8, 10)
     assert not ok
 
 
@@ -155,12 +155,12 @@ def test_the_one_thread_kernels_are_the_threaded_ones_bit_for_bit():
         assert np.array_equal(out1, out2)
     for forward in (True, False):
         y1, y2 = x.copy(), x.copy()
-        krylov._sweep_threads(*args, dinv, y1, b, forward)
-        krylov._sweep_serial(*args, dinv, y2, b, forward)
+        multigrid._sweep_threads(*args, dinv, y1, b, forward)
+        multigrid._sweep_serial(*args, dinv, y2, b, forward)
         assert np.array_equal(y1, y2)
     z1, z2 = np.empty_like(b), np.empty_like(b)
-    krylov._sweep_from_zero_threads(*args, dinv, z1, b)
-    krylov._sweep_from_zero_serial(*args, dinv, z2, b)
+    multigrid._sweep_from_zero_threads(*args, dinv, z1, b)
+    multigrid._sweep_from_zero_serial(*args, dinv, z2, b)
     assert np.array_equal(z1, z2)
     assert krylov._dot_threads(x, b) == krylov._dot_serial(x, b)
 
@@ -185,7 +185,7 @@ def test_gmres_solves_a_convection_diffusion_system(pre, rtol):
     a = poisson(30, convection=0.5)  # nonsymmetric
     m = krylov.CSR.of(a)
     b = np.random.default_rng(11).standard_normal(a.shape[0])
-    precond = Counted(vcycle(a) if pre == "amg" else krylov.Jacobi(m.diagonal_inverse()))
+    precond = Counted(vcycle(a) if pre == "amg" else multigrid.Jacobi(m.diagonal_inverse()))
     x, iterations, ok = krylov.gmres(m, b, np.zeros_like(b), precond, rtol, 2000)
     assert ok
     assert iterations == precond.calls  # an iteration is one application
@@ -217,7 +217,7 @@ def test_gmres_converges_across_restarts():
     a = poisson(30, convection=0.5)
     m = krylov.CSR.of(a)
     b = np.random.default_rng(12).standard_normal(a.shape[0])
-    pre = krylov.Jacobi(m.diagonal_inverse())
+    pre = multigrid.Jacobi(m.diagonal_inverse())
     _, full, ok = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 2000)
     assert ok and full > 10  # measured 115: a cycle of 10 cannot do it
     x, iterations, ok = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-8, 2000, restart=10)
@@ -229,7 +229,7 @@ def test_gmres_reports_an_exhausted_maxiter():
     a = poisson(30, convection=0.5)
     m = krylov.CSR.of(a)
     b = np.ones(a.shape[0])
-    pre = Counted(krylov.Jacobi(m.diagonal_inverse()))
+    pre = Counted(multigrid.Jacobi(m.diagonal_inverse()))
     for restart in (30, 4):  # inside a cycle and across restarts
         pre.calls = 0
         x, iterations, ok = krylov.gmres(m, b, np.zeros_like(b), pre, 1e-10, 7, restart=restart)
@@ -250,7 +250,7 @@ def test_gmres_zero_rhs_warm_start_and_breakdown():
     # a zero preconditioner (Jacobi of a zero diagonal): a singular least-squares problem
     r = krylov.CSR.of(sp.csr_matrix(np.array([[0.0, 1.0], [-1.0, 0.0]])))
     _, _, ok = krylov.gmres(
-        r, np.array([1.0, 0.0]), np.zeros(2), krylov.Jacobi(np.zeros(2)), 1e-8, 10
+        r, np.array([1.0, 0.0]), np.zeros(2), multigrid.Jacobi(np.zeros(2)), 1e-8, 10
     )
     assert not ok
 
@@ -260,6 +260,6 @@ def test_gmres_stops_on_an_invariant_space():
     a = sp.diags(np.repeat([1.0, 2.0, 5.0], 20)).tocsr()
     m = krylov.CSR.of(a)
     b = np.random.default_rng(13).standard_normal(60)
-    x, iterations, ok = krylov.gmres(m, b, np.zeros(60), krylov.Jacobi(np.ones(60)), 1e-14, 50)
+    x, iterations, ok = krylov.gmres(m, b, np.zeros(60), multigrid.Jacobi(np.ones(60)), 1e-14, 50)
     assert ok and iterations == 3
     np.testing.assert_allclose(x, b / a.diagonal(), rtol=1e-12)

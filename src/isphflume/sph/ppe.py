@@ -53,7 +53,7 @@ from numba import njit, prange
 
 from ..particles import FLUID as FLUID_KIND
 from ..particles import WALL as WALL_KIND
-from . import krylov
+from . import krylov, multigrid
 from .consistent import coefficient
 from .kernel import alpha_d, w_of_r2
 
@@ -340,7 +340,8 @@ GMRES_FRESH_SOLVES = 3
 
 @dataclass
 class PressureSolver:
-    """Krylov solve of the PPE, preconditioned and warm-started (:mod:`.krylov`).
+    """Krylov solve of the PPE, preconditioned and warm-started (:mod:`.krylov`,
+    :mod:`.multigrid`).
 
     method: "cg" (symmetric matrices), "bicgstab" or "gmres" (restarted, right
     preconditioned: one V-cycle an iteration to BiCGSTAB's two); preconditioner:
@@ -434,7 +435,7 @@ class PressureSolver:
                 ml = pyamg.smoothed_aggregation_solver(a, max_coarse=200, keep=False)
             finally:
                 np.random.set_state(state)
-            self._ml = krylov.VCycle(ml.levels)  # pyamg builds, numba applies
+            self._ml = multigrid.VCycle(ml.levels)  # pyamg builds, numba applies
             self._ml_matrix = a
             self._fresh = -1
             self._fresh_left = GMRES_FRESH_SOLVES - 1 if self.method == "gmres" else 0
@@ -476,7 +477,7 @@ class PressureSolver:
                 precond = self._ml
                 precond.fine(m, dinv)  # smooth with this step's matrix
             else:
-                precond = krylov.Jacobi(dinv)
+                precond = multigrid.Jacobi(dinv)
             x, iterations, converged = krylov_solve(m, b, x0, precond, self.rtol, self.maxiter)
             r = np.empty_like(b)
             krylov.residual(m.indptr, m.indices, m.data, x, b, r)
