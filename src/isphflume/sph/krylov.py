@@ -133,12 +133,6 @@ def _scaled(a, x, out):
         out[i] = a * x[i]
 
 
-@njit(cache=True)
-def _scale(d, x, out):
-    for i in range(x.size):
-        out[i] = d[i] * x[i]
-
-
 @njit(cache=True, parallel=True)
 def diagonal_inverse(indptr, indices, data):
     """1 / (sum of row i's entries in column i), 0 where that sum is 0."""

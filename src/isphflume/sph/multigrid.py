@@ -139,6 +139,13 @@ class VCycle:
         return x
 
 
+@njit(cache=True)
+def _scale(d, x, out):
+    """out = d x, elementwise."""
+    for i in range(x.size):
+        out[i] = d[i] * x[i]
+
+
 class Jacobi:
     """x = D^-1 b."""
 
@@ -147,7 +154,7 @@ class Jacobi:
 
     def apply(self, b: np.ndarray) -> np.ndarray:
         out = np.empty_like(b)
-        krylov._scale(self.dinv, b, out)
+        _scale(self.dinv, b, out)
         return out
 
 
