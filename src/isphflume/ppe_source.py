@@ -76,23 +76,28 @@ def divergence_source(flume, nb, reg: Regions, u, w, dt: float):
     source stage) or for u^{n+1} (what a further pass of the projection removes,
     :meth:`~isphflume.model.Flume.reproject`)."""
     ph = flume.physics
+    source = -(ph.density / dt) * velocity_divergence(flume, nb, reg, u, w)
+    # (the matrix is minus the Laplacian)
+    if ph.divergence_free_at == "end":
+        # div u^{n+1} = s here, so that it is 0 at the step's end
+        source += (ph.density / dt) * flume.step_end_divergence(reg, dt)
+    return source
+
+
+def velocity_divergence(flume, nb, reg: Regions, u, w):
+    """div u on the fluid (1/s; 0 elsewhere), over the fluid neighbours: the source's
+    operator, and the exact projection's divergence (:mod:`.reprojection`)."""
     f = flume.fluid
-    if flume.consistent and ph.divergence == "corrected":
+    if flume.consistent and flume.physics.divergence == "corrected":
         # div u = tr(L grad u), the kernel-gradient-corrected difference form over
         # the fluid neighbours (L from the fluid alone: the walls' flow enters
         # through their Neumann rows): exact for a linear u on any support, 0 for
         # a uniform one (still water's dt g)
         # (both corrected gradients' sums in one pass: sph.fused, the same bits)
-        div_u = fused.corrected_divergence(
+        return fused.corrected_divergence(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, u, w, f, f, *reg.lfluid[:3]
         )
-    else:
-        div_u = op.projection_source(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, u, w, f)
-    source = -(ph.density / dt) * div_u  # the matrix is minus the Laplacian
-    if ph.divergence_free_at == "end":
-        # div u^{n+1} = s here, so that it is 0 at the step's end
-        source += (ph.density / dt) * flume.step_end_divergence(reg, dt)
-    return source
+    return op.projection_source(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, u, w, f)
 
 
 def step_end_divergence(flume, reg: Regions, dt: float):
@@ -115,4 +120,4 @@ def step_end_divergence(flume, reg: Regions, dt: float):
     return np.where(flume.fluid & ok, -dt * (gux * gwz - guz * gwx), 0.0)
 
 
-__all__ = ["divergence_source", "source", "step_end_divergence"]
+__all__ = ["divergence_source", "source", "step_end_divergence", "velocity_divergence"]
