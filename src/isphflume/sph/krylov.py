@@ -186,7 +186,13 @@ def _start(a: CSR, b: np.ndarray, x0: np.ndarray, rtol: float):
     if not b.any():
         x[:] = 0.0  # the solution of A x = 0 (any tolerance relative to |b| = 0 fails)
     r = np.empty_like(b)
-    residual(a.indptr, a.indices, a.data, x, b, r)
+    if isinstance(a, CSR):
+        residual(a.indptr, a.indices, a.data, x, b, r)
+    elif not x.any():  # an operator with matvec alone, from 0: r = b, no product
+        r[:] = b
+    else:  # (gmres with restart >= maxiter never restarts)
+        a.matvec(x, r)
+        r[:] = b - r
     return x, r, rtol * np.sqrt(dot(b, b))
 
 
@@ -233,8 +239,23 @@ def bicgstab(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int
     return x, maxiter, False
 
 
-def gmres(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int, restart=30):
+def gmres(
+    a: CSR,
+    b: np.ndarray,
+    x0: np.ndarray,
+    m,
+    rtol: float,
+    maxiter: int,
+    restart=30,
+    coefficients: list | None = None,
+):
     """Right-preconditioned restarted GMRES (Saad & Schultz 1986) for A x = b from x0.
+
+    ``a`` is a :class:`CSR`, or any operator with ``matvec(x, out)`` when ``restart`` is at
+    least ``maxiter`` (a restart recomputes the residual from the CSR arrays).  With a
+    ``coefficients`` list, each cycle's y is appended to it: x = x0 + sum_i y_i M^-1 v_i
+    over the cycle's Krylov vectors, in the order ``a`` saw them (so a caller can build
+    any linear function of x from its values on those vectors).
 
     x = x0 + Z y with z_j = M^-1 v_j (the z_j are kept, as in flexible GMRES, so that the
     update needs no further application of M): the residual the Givens rotations track is
@@ -303,6 +324,8 @@ def gmres(a: CSR, b: np.ndarray, x0: np.ndarray, m, rtol: float, maxiter: int, r
             y[i] = (g[i] - h[i, i + 1 : k] @ y[i + 1 :]) / h[i, i]
         for i in range(k):
             _axpby(1.0, x, y[i], z[i], x)
+        if coefficients is not None:
+            coefficients.append(y)
         if singular:
             return x, it, False
         if stop and abs(g[k]) <= tol:
