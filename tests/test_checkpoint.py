@@ -117,6 +117,20 @@ def test_resume_with_the_extrapolated_first_guess_matches(tmp_path):
     _same_particles(folder, reference)
 
 
+def test_resume_with_the_exact_projection_matches(tmp_path):
+    # the exact projection starts from 0 each step and reads only that step's matrix and
+    # V-cycle: a resumed run takes the same iterations
+    case = load_case("solitary", [*SOLITARY, "time.end=0.6", "sph.projection=exact"])
+    reference = tmp_path / "reference"
+    run(case, reference)
+    folder = tmp_path / "stopped"
+    with pytest.raises(RunInterrupted):
+        run(case, folder, progress=_interrupt_at(40))
+    resume(folder)
+    _same_numbers(_summary(folder), _summary(reference))
+    _same_particles(folder, reference)
+
+
 @pytest.mark.parametrize("step", [1, 40, 150])
 def test_sigint_then_resume_matches_an_uninterrupted_run(tmp_path, solitary_reference, step):
     reference, _ = solitary_reference

@@ -23,8 +23,10 @@ one method a stage, in the leapfrog (drift-kick-drift, Stormer-Verlet) form by d
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eq. 9): the consistent gradient over
                 the same neighbours as the Laplacian, or eq. 15 with its treatments
                 (:func:`isphflume.sph.eq15.eq15_gradient`); a splash feels no pressure
-6b. reproject   with sph.projection_passes > 1: the divergence u^{n+1} keeps, projected
-                once more with one V-cycle of the same matrix (Flume.reproject)
+6b. reproject   with sph.projection = "exact": the divergence u^{n+1} keeps, removed by
+                GMRES on div(grad phi) itself (Flume.project_exactly); with
+                sph.projection_passes > 1: projected once more with one V-cycle of the
+                same matrix (Flume.reproject)
 7. move         r^{n+1} = r^{n+1/2} + dt/2 u^{n+1} (or, with the forces at r^n,
                 r^n + dt (u^n + u^{n+1})/2 or eq. 10's r^n + dt u^{n+1}), plus the Fickian shift
                 (Lind et al. 2012), along the surface within a support of it; the paddle
@@ -185,6 +187,9 @@ class Flume:
         p, pd, info = self.solve(nb, reg, source, accel, offset, dt, clock)
         gx, gz = self.pressure_gradient(nb, reg, p, pd)
         self.correct(reg, us, ws, gx, gz, p, dt)
+        if self.physics.projection == "exact":
+            hx, hz = self.project_exactly(nb, reg, dt)
+            gx, gz = gx + hx, gz + hz
         for _ in range(self.physics.projection_passes - 1):
             hx, hz = self.reproject(nb, reg, dt)
             gx, gz = gx + hx, gz + hz
@@ -351,6 +356,12 @@ class Flume:
         the divergence u^{n+1} keeps, projected once more with one V-cycle of the step's
         matrix (:func:`.reprojection.reproject`).  Returns grad phi (Pa/m)."""
         return reprojection.reproject(self, nb, reg, dt)
+
+    def project_exactly(self, nb, reg: Regions, dt: float):
+        """The exact projection (sph.projection = "exact"), after correct: GMRES on
+        div(grad phi) = div u^{n+1} - s itself, preconditioned by the solve's V-cycle
+        (:func:`.reprojection.exact_projection`).  Returns grad phi (Pa/m)."""
+        return reprojection.exact_projection(self, nb, reg, dt, self.physics.projection_iterations)
 
     # 7. move ------------------------------------------------------------------------
     def move(self, nb, reg: Regions, dt: float) -> None:

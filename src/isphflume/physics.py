@@ -44,6 +44,8 @@ class Physics:
     wall_flow: str = "wall"
     divergence_free_at: str = "end"
     projection_passes: int = 1  # PPE projections a step (Flume.reproject after the first)
+    projection: str = "approximate"  # or "exact": Flume.project_exactly after the solve
+    projection_iterations: int = 4  # GMRES iterations of the exact projection
     gradient_intercept: str = "fitted"
     free_surface_pressure: str = "extrapolated"
     wall_guard: bool = True
@@ -98,6 +100,8 @@ class Physics:
             wall_flow=s.wall_flow,
             divergence_free_at=s.divergence_free_at,
             projection_passes=s.projection_passes,
+            projection=s.projection,
+            projection_iterations=s.projection_iterations,
             gradient_intercept=s.gradient_intercept,
             free_surface_pressure=s.free_surface_pressure,
             wall_guard=s.wall_guard,

@@ -303,6 +303,28 @@ class SPH(Section):
         " sensitive to dt, but the paper's case then loses 0.13 % of H a second (0.02"
         " with 1); not the default",
     )
+    projection: Literal["approximate", "exact"] = Field(
+        "approximate",
+        description="the projection: approximate (the paper's: one PPE solve with the"
+        " Laplacian, whose discrete div(grad) is not the divergence of the discrete"
+        " gradient, so u^n+1 keeps about half the divergence the solve was to remove) or"
+        " exact: after that solve, sph.projection_iterations GMRES iterations on"
+        " div(grad phi) = div u^n+1 - s itself (the source stage's divergence of the"
+        " correct stage's gradient), preconditioned by the solve's V-cycle, and u^n+1,"
+        " p take grad phi and phi (Flume.project_exactly; README, 'The exact projection')."
+        " Needs the consistent gradient and no density-invariant term",
+    )
+    projection_iterations: int = Field(
+        4,
+        ge=1,
+        le=8,
+        description="GMRES iterations of sph.projection = 'exact'. A fixed number: on a"
+        " particle set div(grad) is nearly singular at the particle scale, and a"
+        " converged solve adds velocity the divergence cannot see (at dx = 0.02 the"
+        " placed eps = 0.6 wave blew up with 16). 4 by the criterion in the README: at"
+        " the sweep's dx = 0.01, 12 iterations move the placed eps = 0.6 crest's slope"
+        " by 0.03 % of H a second, a tenth of issue 12's tolerance",
+    )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",
         description="with the consistent gradient: the value at a fluid particle the"
@@ -393,6 +415,18 @@ class SPH(Section):
             raise ValueError(
                 "sph.projection_passes > 1 needs sph.gradient = 'consistent' and"
                 " sph.density_correction = 0"
+            )
+        if self.projection == "exact" and (
+            self.gradient != "consistent" or self.density_correction > 0
+        ):
+            raise ValueError(
+                "sph.projection = 'exact' needs sph.gradient = 'consistent' and"
+                " sph.density_correction = 0"
+            )
+        if self.projection == "exact" and self.projection_passes > 1:
+            raise ValueError(
+                "sph.projection = 'exact' and sph.projection_passes > 1 both project u^n+1"
+                " again: pick one (leave sph.projection_passes = 1)"
             )
         return self
 

@@ -380,6 +380,8 @@ class PressureSolver:
     # the preconditioner the last solve applied, set up for that solve's matrix; None
     # when that solve had nothing to solve (b = 0)
     _last_precond: object = field(default=None, repr=False)
+    # that solve's matrix (a krylov.CSR), for a further projection's operator
+    _last_matrix: object = field(default=None, repr=False)
 
     def precondition(self, b: np.ndarray) -> np.ndarray:
         """x ~ A^-1 b, A the last solve's matrix, by one application of that solve's
@@ -457,7 +459,7 @@ class PressureSolver:
         b = np.ascontiguousarray(b, dtype=np.float64)
         bnorm = float(np.sqrt(krylov.dot(b, b)))
         if bnorm == 0.0:
-            self._last_precond = None
+            self._last_precond = self._last_matrix = None
             return np.zeros_like(b), SolveInfo(0, 0.0, 0.0, False)
         m = krylov.CSR.of(a)
         if dinv is None:
@@ -497,7 +499,7 @@ class PressureSolver:
             rebuilt = self._amg(a, force=True)
             if converged:
                 break
-        self._last_precond = precond
+        self._last_precond, self._last_matrix = precond, m
         if not converged:
             raise PPESolveError(
                 f"PPE solve ({self.method}, {self.preconditioner}) did not converge:"
