@@ -102,7 +102,7 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     right-preconditioned by the step's V-cycle) on :class:`_ExactOperator` phi = b, b the
     further pass's right-hand side (-(rho/dt) (div u^{n+1} - s) on :func:`exact_rows`, 0
     on the others).  Then u^{n+1} -= dt/rho grad phi, p += phi, and phi's work on the
-    paddle is booked.  A fixed number of
+    paddle is booked; the next solve starts from p less phi.  A fixed number of
     iterations, not a tolerance: div(grad) on a particle set is nearly singular at the
     particle scale, and iterating to convergence adds gradients the divergence does not
     see (at dx = 0.02 the placed eps = 0.6 wave blew up with 16).  Returns grad phi
@@ -134,6 +134,8 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     pa.u[f] -= dt / ph.density * gx[f]
     pa.w[f] -= dt / ph.density * gz[f]
     pa.p = pa.p + phi
+    # the next solve starts from its own answer, p less phi (PressureSolver.x0_offset)
+    flume.solver.x0_offset = phi[flume.active]
     return gx, gz
 
 

@@ -382,6 +382,11 @@ class PressureSolver:
     _last_precond: object = field(default=None, repr=False)
     # that solve's matrix (a krylov.CSR), for a further projection's operator
     _last_matrix: object = field(default=None, repr=False)
+    # what the last pressure holds beyond the last solve's answer (the exact projection's
+    # phi, Pa): taken off the next solve's first guess, so that it starts from its own
+    # last answer (measured: 1.70 BiCGSTAB iterations a step instead of 2.63 on the
+    # coarse solitary case's first 1.5 s)
+    x0_offset: object = field(default=None, repr=False)
 
     def precondition(self, b: np.ndarray) -> np.ndarray:
         """x ~ A^-1 b, A the last solve's matrix, by one application of that solve's
@@ -404,6 +409,7 @@ class PressureSolver:
             "fresh": self._fresh,
             "fresh_left": self._fresh_left,
             "x0_before": self._x0_before,
+            "x0_offset": self.x0_offset,
         }
 
     def restore(self, state: dict) -> None:
@@ -415,6 +421,8 @@ class PressureSolver:
         self._fresh_left = int(state.get("fresh_left", 0))
         before = state.get("x0_before")
         self._x0_before = None if before is None else np.array(before, dtype=np.float64)
+        offset = state.get("x0_offset")
+        self.x0_offset = None if offset is None else np.array(offset, dtype=np.float64)
 
     def _aged(self, iterations: int) -> bool:
         # gmres iterations are V-cycles, bicgstab's two V-cycles each: compare V-cycles
@@ -452,6 +460,9 @@ class PressureSolver:
         (:func:`assembled_diagonal_inverse`), else computed here."""
         t0 = _time.perf_counter()
         x0 = np.asarray(x0, dtype=np.float64)
+        offset, self.x0_offset = self.x0_offset, None
+        if offset is not None and offset.size == x0.size:
+            x0 = x0 - offset
         if self.first_guess == "extrapolated":
             before, self._x0_before = self._x0_before, x0.copy()
             if before is not None and before.size == x0.size:
