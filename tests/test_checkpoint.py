@@ -118,14 +118,16 @@ def test_resume_with_the_extrapolated_first_guess_matches(tmp_path):
 
 
 def test_resume_with_the_exact_projection_matches(tmp_path):
-    # the exact projection starts from 0 each step and reads only that step's matrix and
-    # V-cycle: a resumed run takes the same iterations
+    # the exact projection starts from 0 each step on that step's matrix and V-cycle,
+    # and the next solve starts from p less its phi (PressureSolver.x0_offset): the
+    # checkpoint carries the offset, so the resumed run takes the same solves
     case = load_case("solitary", [*SOLITARY, "time.end=0.6", "sph.projection=exact"])
     reference = tmp_path / "reference"
     run(case, reference)
     folder = tmp_path / "stopped"
     with pytest.raises(RunInterrupted):
         run(case, folder, progress=_interrupt_at(40))
+    assert ckpt.load_checkpoint(folder)["flume"]["solver"]["x0_offset"] is not None
     resume(folder)
     _same_numbers(_summary(folder), _summary(reference))
     _same_particles(folder, reference)

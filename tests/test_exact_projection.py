@@ -43,9 +43,9 @@ def _rms_source(flume, nb, reg, dt, rows):
 
 
 def _left(monkeypatch, sets, method: str, steps: int) -> np.ndarray:
-    """The rms residual divergence source over the divergence rows with a full support
-    of fluid, after / before the further projection, over ``steps`` steps of the placed
-    eps = 0.5 wave in the coarse CI flume (dx = h/8)."""
+    """The rms residual divergence source over the divergence rows whose fluid correction
+    matrix is not degenerate (reg.lfluid[3]), after / before the further projection, over
+    ``steps`` steps of the placed eps = 0.5 wave in the coarse CI flume (dx = h/8)."""
     case = load_case("solitary", [*WAVE, *sets])
     seen = []
     original = getattr(Flume, method)
@@ -129,30 +129,90 @@ def test_the_contact_lines_rows_are_left_out():
     divergence_rows = _rows(flume, reg)
     corner = divergence_rows & ~rows
     assert rows.sum() > 0.8 * flume.fluid.sum()
-    assert corner.any() and not (rows & ~divergence_rows).any()
+    assert corner.any()
     # the contact lines: near the surface (the top rows) and by the side walls (x = 0, L)
     assert np.all(pa.z[corner] > 0.3 - 3 * 0.02)
     assert np.all(np.minimum(pa.x[corner], 0.4 - pa.x[corner]) < 2 * 1.3 * 0.02)
 
 
-def test_gmres_takes_an_operator_with_matvec_alone():
+class _Recorded:
+    """A matvec-only operator that keeps every vector it is applied to."""
+
+    def __init__(self, csr):
+        self.csr, self.seen = csr, []
+
+    def matvec(self, x, out):
+        self.seen.append(x.copy())
+        return self.csr.matvec(x, out)
+
+
+def _system(n=60):
     rng = np.random.default_rng(3)
-    n = 60
     a = sp.random(n, n, density=0.1, random_state=4) + sp.identity(n) * 4.0
-    csr = krylov.CSR.of(sp.csr_matrix(a))
+    return krylov.CSR.of(sp.csr_matrix(a)), a, rng.normal(size=n)
 
-    class Operator:
-        def matvec(self, x, out):
-            return csr.matvec(x, out)
 
-    b = rng.normal(size=n)
+def test_gmres_takes_an_operator_with_matvec_alone():
+    csr, a, b = _system()
+    n = b.size
     jacobi = multigrid.Jacobi(csr.diagonal_inverse())
     x1, it1, _ = krylov.gmres(csr, b, np.zeros(n), jacobi, 0.0, 5, restart=5)
-    x2, it2, _ = krylov.gmres(Operator(), b, np.zeros(n), jacobi, 0.0, 5, restart=5)
+    op = _Recorded(csr)
+    cycles = []
+    x2, it2, _ = krylov.gmres(op, b, np.zeros(n), jacobi, 0.0, 5, restart=5, coefficients=cycles)
     assert it1 == it2 == 5
     assert np.array_equal(x1, x2)
     # and five iterations did reduce the residual (a GMRES that did nothing would not)
     assert np.linalg.norm(b - a @ x2) < 0.5 * np.linalg.norm(b)
+    # the coefficients rebuild x from the vectors the operator saw, in order: what the
+    # exact projection's grad phi = sum_i y_i grad z_i relies on
+    (y,) = cycles
+    assert len(op.seen) == len(y) == 5
+    assert np.allclose(
+        sum(yi * z for yi, z in zip(y, op.seen, strict=True)), x2, rtol=0, atol=1e-12
+    )
+
+
+def test_gmres_coefficients_when_the_space_is_invariant():
+    # b an eigenvector of A (identity preconditioner): one product, one coefficient, exact
+    n = 8
+    a = krylov.CSR.of(sp.csr_matrix(sp.diags(np.arange(1.0, n + 1.0))))
+    b = np.zeros(n)
+    b[2] = 1.0
+    op = _Recorded(a)
+    cycles = []
+    x, it, converged = krylov.gmres(
+        op, b, np.zeros(n), multigrid.Jacobi(np.ones(n)), 0.0, 4, restart=4, coefficients=cycles
+    )
+    assert it == 1 and converged
+    assert len(cycles[0]) == len(op.seen) == 1
+    assert np.allclose(cycles[0][0] * op.seen[0], x) and x[2] == pytest.approx(1.0 / 3.0)
+
+
+def test_gmres_refuses_what_a_matvec_alone_cannot_do():
+    csr, _, b = _system()
+    jacobi = multigrid.Jacobi(csr.diagonal_inverse())
+    with pytest.raises(ValueError, match="restart"):
+        krylov.gmres(_Recorded(csr), b, np.zeros(b.size), jacobi, 0.0, 10, restart=5)
+    with pytest.raises(ValueError, match="x0 = 0"):
+        krylov.gmres(_Recorded(csr), b, np.ones(b.size), jacobi, 0.0, 5, restart=5)
+
+
+def test_the_next_solve_starts_from_its_own_last_answer():
+    """PressureSolver.x0_offset comes off the next first guess, once: given the offset
+    that makes the first guess the solution, the solve takes no iteration."""
+    from isphflume.sph.ppe import PressureSolver
+
+    csr, a, b = _system()
+    exact = np.linalg.solve(a.toarray(), b)
+    solver = PressureSolver(preconditioner="jacobi")
+    x0 = exact + 5.0
+    solver.x0_offset = np.full(b.size, 5.0)
+    x, info = solver.solve(sp.csr_matrix(a), b, x0)
+    assert info.iterations == 0 and np.allclose(x, exact)
+    assert solver.x0_offset is None  # used once
+    _, info = solver.solve(sp.csr_matrix(a), b, x0)
+    assert info.iterations > 0
 
 
 def test_still_water_stays_still_with_the_exact_projection():

@@ -359,7 +359,7 @@ class Flume:
 
     def project_exactly(self, nb, reg: Regions, dt: float):
         """The exact projection (sph.projection = "exact"), after correct: GMRES on
-        div(grad phi) = div u^{n+1} - s itself, preconditioned by the solve's V-cycle
+        (dt/rho) div(grad phi) = div u^{n+1} - s itself, preconditioned by the solve's V-cycle
         (:func:`.reprojection.exact_projection`).  Returns grad phi (Pa/m)."""
         return reprojection.exact_projection(self, nb, reg, dt, self.physics.projection_iterations)
 

@@ -85,7 +85,8 @@ def divergence_source(flume, nb, reg: Regions, u, w, dt: float):
 
 
 def velocity_divergence(flume, nb, reg: Regions, u, w):
-    """div u on the fluid (1/s; 0 elsewhere), over the fluid neighbours: the source's
+    """div u on the fluid (u's units per metre: 1/s for a velocity; 0 elsewhere), over the
+    fluid neighbours: the source's
     operator, and the exact projection's divergence (:mod:`.reprojection`)."""
     f = flume.fluid
     if flume.consistent and flume.physics.divergence == "corrected":

@@ -10,8 +10,8 @@ exact projection div(grad p) = (rho/dt) div u*.  :func:`reproject` is the body o
 not the default: the README, "Where the temporal error comes from".  Units: SI (phi Pa,
 grad phi Pa/m).
 
-:func:`exact_projection` goes the rest of the way: it solves div(grad phi) = div u^{n+1} - s
-itself, with the source stage's divergence of the correct stage's gradient as its
+:func:`exact_projection` goes further: it takes (dt/rho) div(grad phi) = div u^{n+1} -
+s itself, with the source stage's divergence of the correct stage's gradient as its
 operator, by a fixed number of GMRES iterations preconditioned by the same V-cycle (a pass
 is about one of them).  Measured: the README, "The exact projection".
 """
@@ -20,9 +20,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import ppe_source
+from . import ppe_source, shifting
 from .regions import Regions
 from .sph import krylov
+
+
+def _everywhere(flume, reg: Regions, phi_active: np.ndarray) -> np.ndarray:
+    """phi (Pa) over all particles from its values on the PPE's unknowns: 0 on the
+    Dirichlet rows, a dummy's its wall's (as the solve's pressure)."""
+    phi = np.zeros(flume.particles.n)
+    phi[flume.active] = phi_active
+    phi[reg.dirichlet] = 0.0
+    phi[flume.dummy] = phi[flume.dummy_wall]
+    return phi
+
+
+def _take(flume, phi: np.ndarray, gx: np.ndarray, gz: np.ndarray, dt: float) -> None:
+    """u^{n+1} -= dt/rho grad phi on the fluid, p += phi, and phi's work on the paddle."""
+    pa, f = flume.particles, flume.fluid
+    flume._book_paddle_work(phi, dt)
+    pa.u[f] -= dt / flume.physics.density * gx[f]
+    pa.w[f] -= dt / flume.physics.density * gz[f]
+    pa.p = pa.p + phi
 
 
 def reproject(flume, nb, reg: Regions, dt: float):
@@ -35,42 +54,34 @@ def reproject(flume, nb, reg: Regions, dt: float):
     application of the solve's preconditioner (one V-cycle), gives phi.  Then
     u^{n+1} -= dt/rho grad phi with the correct stage's gradient, p += phi, and phi's work
     on the paddle is booked.  Returns grad phi (Pa/m)."""
-    pa, ph, f = flume.particles, flume.physics, flume.fluid
+    pa = flume.particles
     source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt)
-    rows = f & ~reg.dirichlet & (reg.depth <= 0.0)
-    phi = np.zeros(pa.n)
-    phi[flume.active] = flume.solver.precondition(np.where(rows, source, 0.0)[flume.active])
-    phi[reg.dirichlet] = 0.0
-    phi[flume.dummy] = phi[flume.dummy_wall]
+    rows = flume.fluid & ~reg.dirichlet & (reg.depth <= 0.0)
+    phi = _everywhere(
+        flume, reg, flume.solver.precondition(np.where(rows, source, 0.0)[flume.active])
+    )
     gx, gz = flume.pressure_gradient(nb, reg, phi, phi)
-    flume._book_paddle_work(phi, dt)
-    pa.u[f] -= dt / ph.density * gx[f]
-    pa.w[f] -= dt / ph.density * gz[f]
-    pa.p = pa.p + phi
+    _take(flume, phi, gx, gz, dt)
     return gx, gz
 
 
 class _ExactOperator:
-    """phi -> the exact projection's rows, over the PPE's unknowns (the active particles):
-    -div(grad phi) on the rows the PPE asks a divergence of (the source stage's
-    divergence of the correct stage's gradient: minus the Laplacian the PPE's matrix
-    stands for, as that matrix's rows are), and the step's matrix's own rows on the
-    others (the walls' Neumann rows and the surface's extrapolated ones, homogeneous)."""
+    """phi (Pa, on the PPE's unknowns, the active particles) -> the exact projection's rows
+    (Pa/m^2): -div(grad phi) on :func:`exact_rows` (the source stage's divergence of the
+    correct stage's gradient; minus the Laplacian, as the PPE's matrix's rows are), and
+    the step's matrix's own rows on the others (the walls' Neumann rows, the surface's
+    extrapolated ones, the Dirichlet rows and the contact lines' rows, homogeneous).
+    Keeps grad phi of each phi it is applied to, in order (Pa/m)."""
 
     def __init__(self, flume, nb, reg: Regions, rows: np.ndarray) -> None:
         self.flume, self.nb, self.reg = flume, nb, reg
         self.rows = rows[flume.active]
-        self.matrix = flume.solver._last_matrix
-        self.gradients = []  # grad phi of each phi matvec saw, in order (Pa/m)
+        self.matrix = flume.solver.last_matrix
+        self.gradients = []
 
     def phi(self, phi_active: np.ndarray) -> np.ndarray:
         """phi over all particles: 0 on the Dirichlet rows, a dummy's its wall's."""
-        fl = self.flume
-        phi = np.zeros(fl.particles.n)
-        phi[fl.active] = phi_active
-        phi[self.reg.dirichlet] = 0.0
-        phi[fl.dummy] = phi[fl.dummy_wall]
-        return phi
+        return _everywhere(self.flume, self.reg, phi_active)
 
     def matvec(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         fl = self.flume
@@ -84,32 +95,33 @@ class _ExactOperator:
 
 
 def exact_rows(flume, reg: Regions) -> np.ndarray:
-    """The rows the exact projection asks div(grad phi) = div u - s of: the fluid rows the
-    PPE asks a divergence of, less the contact lines' (within a support of the surface
-    and of a wall: ``near & by_walls``).  There the divergence (over the fluid alone)
-    and the gradient (over the fluid, the walls and their dummies) read different
+    """The rows the exact projection asks (dt/rho) div(grad phi) = div u - s of: the fluid
+    rows the PPE asks a divergence of, less the contact lines' (within a support of the
+    surface and of a wall: ``near & by_walls``).  There the divergence (over the fluid
+    alone) and the gradient (over the fluid, the walls and their dummies) read different
     truncated supports, and the exact rows made energy: on the eps = 0.6 wave at dx = 0.02
     (the exact wave's paddle, 10 s) +16.2 % of the paddle's work with 117 box clamps, and
     at dx = 0.01 a contact-line particle at the stopped paddle thrown out of the flume;
     without them -0.3 % and 7.  Those rows keep the step's matrix, homogeneous."""
-    corner = reg.near & flume._by_walls(reg)
+    corner = reg.near & shifting.by_walls(flume, reg)
     return flume.fluid & ~reg.dirichlet & (reg.depth <= 0.0) & ~corner
 
 
 def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
-    """Make u^{n+1} divergence-free with the divergence of the discrete gradient itself,
-    in place: phi from ``iterations`` GMRES iterations (:func:`.krylov.gmres`, from 0,
-    right-preconditioned by the step's V-cycle) on :class:`_ExactOperator` phi = b, b the
-    further pass's right-hand side (-(rho/dt) (div u^{n+1} - s) on :func:`exact_rows`, 0
-    on the others).  Then u^{n+1} -= dt/rho grad phi, p += phi, and phi's work on the
-    paddle is booked; the next solve starts from p less phi.  A fixed number of
-    iterations, not a tolerance: div(grad) on a particle set is nearly singular at the
-    particle scale, and iterating to convergence adds gradients the divergence does not
-    see (at dx = 0.02 the placed eps = 0.6 wave blew up with 16).  Returns grad phi
-    (Pa/m)."""
-    pa, ph, f = flume.particles, flume.physics, flume.fluid
+    """Reduce the divergence u^{n+1} keeps with the divergence of the discrete gradient
+    itself, in place: phi from ``iterations`` GMRES iterations (:func:`.krylov.gmres`, from
+    0, right-preconditioned by the step's V-cycle) on :class:`_ExactOperator` phi = b, b
+    the further pass's right-hand side (-(rho/dt) (div u^{n+1} - s) on :func:`exact_rows`,
+    0 on the others).  Then u^{n+1} -= dt/rho grad phi, p += phi, phi's work on the paddle
+    is booked, and the next solve starts from p less phi.  A fixed number of iterations,
+    not a tolerance: div(grad) on a particle set is nearly singular at the particle scale,
+    and iterating to convergence adds gradients the divergence does not see (at dx = 0.02
+    the placed eps = 0.6 wave blew up with 16; 4 iterations leave about half the residual,
+    median 0.47 on the coarse CI flume).  Returns grad phi (Pa/m)."""
+    pa = flume.particles
     zero = np.zeros(pa.n), np.zeros(pa.n)
-    if flume.solver._last_precond is None:  # the step's solve had nothing to solve
+    precond = flume.solver.last_preconditioner
+    if precond is None:  # the step's solve had nothing to solve
         return zero
     rows = exact_rows(flume, reg)
     source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt)
@@ -117,23 +129,20 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     if not b.any():
         return zero
     a = _ExactOperator(flume, nb, reg, rows)
-    y = []
+    cycles = []  # GMRES's coefficients: phi = sum_i y_i z_i over the vectors a saw
     phi_active, _, _ = krylov.gmres(
-        a, b, np.zeros_like(b), flume.solver._last_precond, 0.0, iterations,
-        restart=iterations, coefficients=y,
-    )  # fmt: skip
+        a, b, np.zeros_like(b), precond, 0.0, iterations, restart=iterations, coefficients=cycles
+    )
+    if not cycles:  # |b| below round-off
+        return zero
     phi = a.phi(phi_active)
     # grad phi = sum_i y_i grad z_i, the gradient being linear: from the iterations' own
     # gradients (equal to the gradient of phi to round-off), not one more pass
-    (y,) = y
     gx, gz = np.zeros(pa.n), np.zeros(pa.n)
-    for yi, (hx, hz) in zip(y, a.gradients, strict=False):  # (len(y) <= the products)
+    for yi, (hx, hz) in zip(cycles[0], a.gradients, strict=False):  # (len(y) <= products)
         gx += yi * hx
         gz += yi * hz
-    flume._book_paddle_work(phi, dt)
-    pa.u[f] -= dt / ph.density * gx[f]
-    pa.w[f] -= dt / ph.density * gz[f]
-    pa.p = pa.p + phi
+    _take(flume, phi, gx, gz, dt)
     # the next solve starts from its own answer, p less phi (PressureSolver.x0_offset)
     flume.solver.x0_offset = phi[flume.active]
     return gx, gz

@@ -309,7 +309,7 @@ class SPH(Section):
         " Laplacian, whose discrete div(grad) is not the divergence of the discrete"
         " gradient, so u^n+1 keeps about half the divergence the solve was to remove) or"
         " exact: after that solve, sph.projection_iterations GMRES iterations on"
-        " div(grad phi) = div u^n+1 - s itself (the source stage's divergence of the"
+        " (dt/rho) div(grad phi) = div u^n+1 - s itself (the source stage's divergence of the"
         " correct stage's gradient), preconditioned by the solve's V-cycle, and u^n+1,"
         " p take grad phi and phi (Flume.project_exactly; README, 'The exact projection')."
         " Needs the consistent gradient and no density-invariant term",
@@ -320,10 +320,11 @@ class SPH(Section):
         le=8,
         description="GMRES iterations of sph.projection = 'exact'. A fixed number: on a"
         " particle set div(grad) is nearly singular at the particle scale, and a"
-        " converged solve adds velocity the divergence cannot see (at dx = 0.02 the"
-        " placed eps = 0.6 wave blew up with 16). 4 by the criterion in the README: at"
-        " the sweep's dx = 0.01, 12 iterations move the placed eps = 0.6 crest's slope"
-        " by 0.03 % of H a second, a tenth of issue 12's tolerance",
+        " converged solve adds velocity the divergence cannot see (at dx = 0.02, 12"
+        " iterations changed u by up to 12.5 mm/s in a step, and the placed eps = 0.6"
+        " wave blew up with 16: hence at most 8). 4 by the criterion in the README"
+        " ('The exact projection'): more move the placed eps = 0.6 crest's slope at the"
+        " sweep's dx = 0.01 by less than a tenth of issue 12's 0.3 % of H a second",
     )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",

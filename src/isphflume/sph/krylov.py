@@ -190,9 +190,8 @@ def _start(a: CSR, b: np.ndarray, x0: np.ndarray, rtol: float):
         residual(a.indptr, a.indices, a.data, x, b, r)
     elif not x.any():  # an operator with matvec alone, from 0: r = b, no product
         r[:] = b
-    else:  # (gmres with restart >= maxiter never restarts)
-        a.matvec(x, r)
-        r[:] = b - r
+    else:
+        raise ValueError("an operator with matvec alone starts from x0 = 0")
     return x, r, rtol * np.sqrt(dot(b, b))
 
 
@@ -251,8 +250,9 @@ def gmres(
 ):
     """Right-preconditioned restarted GMRES (Saad & Schultz 1986) for A x = b from x0.
 
-    ``a`` is a :class:`CSR`, or any operator with ``matvec(x, out)`` when ``restart`` is at
-    least ``maxiter`` (a restart recomputes the residual from the CSR arrays).  With a
+    ``a`` is a :class:`CSR`, or any operator with ``matvec(x, out)`` when x0 = 0 and
+    ``restart`` is at least ``maxiter`` (a restart recomputes the residual from the CSR
+    arrays; from 0 the first product is the first Krylov vector's).  With a
     ``coefficients`` list, each cycle's y is appended to it: x = x0 + sum_i y_i M^-1 v_i
     over the cycle's Krylov vectors, in the order ``a`` saw them (so a caller can build
     any linear function of x from its values on those vectors).
@@ -270,6 +270,8 @@ def gmres(
     applications of M; a singular least-squares problem (the Krylov space invariant but
     the solution outside it) is reported as not converged, not raised.
     """
+    if not isinstance(a, CSR) and restart < maxiter:
+        raise ValueError("an operator with matvec alone cannot restart: restart >= maxiter")
     x, r, tol = _start(a, b, x0, rtol)
     beta = np.sqrt(dot(r, r))
     if beta <= tol:

@@ -386,7 +386,18 @@ class PressureSolver:
     # phi, Pa): taken off the next solve's first guess, so that it starts from its own
     # last answer (measured: 1.70 BiCGSTAB iterations a step instead of 2.63 on the
     # coarse solitary case's first 1.5 s)
-    x0_offset: object = field(default=None, repr=False)
+    x0_offset: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def last_matrix(self):
+        """The last solve's matrix (a :class:`.krylov.CSR`); None when it had b = 0."""
+        return self._last_matrix
+
+    @property
+    def last_preconditioner(self):
+        """The preconditioner the last solve applied (``apply(b)``), set up for its
+        matrix; None when it had b = 0."""
+        return self._last_precond
 
     def precondition(self, b: np.ndarray) -> np.ndarray:
         """x ~ A^-1 b, A the last solve's matrix, by one application of that solve's
@@ -402,7 +413,8 @@ class PressureSolver:
     def state(self) -> dict:
         """What a checkpoint needs to resume the same solves: the build count, the
         matrix the AMG hierarchy was built from (the hierarchy is rebuilt from it, with
-        the same seed, on :meth:`restore`) and the iterations it first took."""
+        the same seed, on :meth:`restore`), the iterations it first took, the x0 of the
+        solve before (first_guess = "extrapolated") and x0_offset."""
         return {
             "builds": self.builds,
             "matrix": self._ml_matrix,
