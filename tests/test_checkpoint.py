@@ -102,32 +102,25 @@ def test_run_writes_checkpoints_and_a_final_one(solitary_reference):
     assert not list(folder.glob(".checkpoint*.tmp"))
 
 
-def test_resume_with_the_extrapolated_first_guess_matches(tmp_path):
-    # the PPE's first guess reads the pressure of the step before the last: the
-    # checkpoint carries it, so the resumed run takes the same solves
-    case = load_case("solitary", [*SOLITARY, "time.end=0.6", "solver.first_guess=extrapolated"])
+@pytest.mark.parametrize(
+    ("setting", "carried"),
+    [
+        # the PPE's first guess reads the pressure of the step before the last
+        ("solver.first_guess=extrapolated", "x0_before"),
+        # the exact projection starts from 0 each step on that step's matrix and
+        # V-cycle, and the next solve starts from p less its phi
+        ("sph.projection=exact", "x0_offset"),
+    ],
+)
+def test_resume_with_what_the_next_solve_reads_matches(tmp_path, setting, carried):
+    # the checkpoint carries it, so the resumed run takes the same solves
+    case = load_case("solitary", [*SOLITARY, "time.end=0.6", setting])
     reference = tmp_path / "reference"
     run(case, reference)
     folder = tmp_path / "stopped"
     with pytest.raises(RunInterrupted):
         run(case, folder, progress=_interrupt_at(40))
-    assert ckpt.load_checkpoint(folder)["flume"]["solver"]["x0_before"] is not None
-    resume(folder)
-    _same_numbers(_summary(folder), _summary(reference))
-    _same_particles(folder, reference)
-
-
-def test_resume_with_the_exact_projection_matches(tmp_path):
-    # the exact projection starts from 0 each step on that step's matrix and V-cycle,
-    # and the next solve starts from p less its phi (PressureSolver.x0_offset): the
-    # checkpoint carries the offset, so the resumed run takes the same solves
-    case = load_case("solitary", [*SOLITARY, "time.end=0.6", "sph.projection=exact"])
-    reference = tmp_path / "reference"
-    run(case, reference)
-    folder = tmp_path / "stopped"
-    with pytest.raises(RunInterrupted):
-        run(case, folder, progress=_interrupt_at(40))
-    assert ckpt.load_checkpoint(folder)["flume"]["solver"]["x0_offset"] is not None
+    assert ckpt.load_checkpoint(folder)["flume"]["solver"][carried] is not None
     resume(folder)
     _same_numbers(_summary(folder), _summary(reference))
     _same_particles(folder, reference)

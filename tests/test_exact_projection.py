@@ -12,25 +12,17 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 from test_placed_wave import SETS as PLACED_WAVE
+from test_reproject import _step
 
 from isphflume import reprojection
 from isphflume.config import CaseError, load_case
 from isphflume.model import Flume
 from isphflume.ppe_source import divergence_source
-from isphflume.simulation import build
 from isphflume.sph import krylov, multigrid
 
 pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
 WAVE = [*PLACED_WAVE, "wave.epsilon=0.5"]
-
-
-def _step(case, steps: int) -> Flume:
-    flume = build(case)
-    tm = case.time
-    for _ in range(steps):
-        flume.step(flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max))
-    return flume
 
 
 def _rows(flume, reg):
