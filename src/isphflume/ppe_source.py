@@ -86,8 +86,8 @@ def divergence_source(flume, nb, reg: Regions, u, w, dt: float):
 
 def velocity_divergence(flume, nb, reg: Regions, u, w):
     """div u on the fluid (u's units per metre: 1/s for a velocity; 0 elsewhere), over the
-    fluid neighbours: the source's
-    operator, and the exact projection's divergence (:mod:`.reprojection`)."""
+    fluid neighbours: the source's operator, and the exact projection's divergence
+    (:mod:`.reprojection`)."""
     f = flume.fluid
     if flume.consistent and flume.physics.divergence == "corrected":
         # div u = tr(L grad u), the kernel-gradient-corrected difference form over
