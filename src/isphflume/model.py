@@ -270,12 +270,18 @@ class Flume:
             a, rhs, pa.p[self.active], dinv=assembled_diagonal_inverse(a)
         )
         clock.lap("ppe_solve")
-        p = np.zeros(pa.n)
-        p[self.active] = p_act
-        p[reg.dirichlet] = 0.0
-        p[self.dummy] = p[self.dummy_wall]
+        p = self.everywhere(reg, p_act)
         pa.p = p
         return p, p + offset, info
+
+    def everywhere(self, reg: Regions, on_unknowns: np.ndarray) -> np.ndarray:
+        """A pressure (Pa) over all particles from its values on the PPE's unknowns (the
+        active particles): 0 on the Dirichlet rows, a dummy's its wall's."""
+        p = np.zeros(self.particles.n)
+        p[self.active] = on_unknowns
+        p[reg.dirichlet] = 0.0
+        p[self.dummy] = p[self.dummy_wall]
+        return p
 
     def _wall_flow(self, nb, reg: Regions):
         """What the walls' Neumann rows stop (sph.wall_flow): with "wall", the flow

@@ -25,16 +25,6 @@ from .regions import Regions
 from .sph import krylov
 
 
-def _everywhere(flume, reg: Regions, phi_active: np.ndarray) -> np.ndarray:
-    """phi (Pa) over all particles from its values on the PPE's unknowns: 0 on the
-    Dirichlet rows, a dummy's its wall's (as the solve's pressure)."""
-    phi = np.zeros(flume.particles.n)
-    phi[flume.active] = phi_active
-    phi[reg.dirichlet] = 0.0
-    phi[flume.dummy] = phi[flume.dummy_wall]
-    return phi
-
-
 def _take(flume, phi: np.ndarray, gx: np.ndarray, gz: np.ndarray, dt: float) -> None:
     """u^{n+1} -= dt/rho grad phi on the fluid, p += phi, and phi's work on the paddle."""
     pa, f = flume.particles, flume.fluid
@@ -57,8 +47,8 @@ def reproject(flume, nb, reg: Regions, dt: float):
     pa = flume.particles
     source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt)
     rows = flume.fluid & ~reg.dirichlet & (reg.depth <= 0.0)
-    phi = _everywhere(
-        flume, reg, flume.solver.precondition(np.where(rows, source, 0.0)[flume.active])
+    phi = flume.everywhere(
+        reg, flume.solver.precondition(np.where(rows, source, 0.0)[flume.active])
     )
     gx, gz = flume.pressure_gradient(nb, reg, phi, phi)
     _take(flume, phi, gx, gz, dt)
@@ -81,7 +71,7 @@ class _ExactOperator:
 
     def phi(self, phi_active: np.ndarray) -> np.ndarray:
         """phi over all particles: 0 on the Dirichlet rows, a dummy's its wall's."""
-        return _everywhere(self.flume, self.reg, phi_active)
+        return self.flume.everywhere(self.reg, phi_active)
 
     def matvec(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
         fl = self.flume
