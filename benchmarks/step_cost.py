@@ -164,13 +164,21 @@ def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def run(size: int, steps: int, max_seconds: float = math.inf, warm: int = 0, kernels=None) -> dict:
+def run(
+    size: int,
+    steps: int,
+    max_seconds: float = math.inf,
+    warm: int = 0,
+    kernels=None,
+    physics_overrides: dict | None = None,
+) -> dict:
     """``steps`` steps of the still tank of about ``size`` particles at a fixed dt, after
-    ``warm`` untimed ones."""
+    ``warm`` untimed ones; ``physics_overrides`` (Physics field -> value) change the
+    defaults (e.g. ``projection="exact"``)."""
     rss0 = _peak_rss()
     particles = tank_for(size)
     h = 1.3 * DX
-    physics = Physics(dx=DX, h=h)
+    physics = Physics(dx=DX, h=h, **(physics_overrides or {}))
     flume = Flume(particles=particles, physics=physics, solver=PressureSolver())
     dt = 0.1 * math.sqrt(h / physics.gravity)
     for _ in range(warm):
@@ -240,6 +248,21 @@ def _timed(flume, dt, more, max_seconds: float, rss0: int | None = None, kernels
     return row
 
 
+def _physics_value(kv: str) -> tuple[str, object]:
+    """``FIELD=VALUE`` -> (field, value), the value typed as Physics's default is."""
+    import dataclasses
+
+    key, _, text = kv.partition("=")
+    fields = {f.name: f for f in dataclasses.fields(Physics)}
+    if key not in fields:
+        raise SystemExit(f"--physics {kv}: Physics has no field {key!r}")
+    default = fields[key].default
+    kind = type(default) if isinstance(default, int | float | bool) else str
+    if kind is bool:
+        return key, text.lower() in ("1", "true", "yes")
+    return key, kind(text)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="10000,40000,160000")
@@ -249,12 +272,19 @@ def main(argv=None) -> None:
     ap.add_argument("--json", default=None, help="write the rows to this file")
     ap.add_argument("--case", default=None, help="a built-in case or TOML file instead")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE, with --case")
+    ap.add_argument(
+        "--physics",
+        action="append",
+        default=[],
+        help="FIELD=VALUE of model.Physics for the still tanks (e.g. projection=exact)",
+    )
     ap.add_argument("--end", type=float, default=None, help="with --case: end time, s")
     ap.add_argument(
         "--kernels", action="store_true", help="also each stage method's and kernel's time"
     )
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",") if s]
+    overrides = dict(_physics_value(kv) for kv in args.physics)
 
     t0 = time.perf_counter()
     run(600, 3)  # numba compiles (or loads its cache) here
@@ -265,9 +295,9 @@ def main(argv=None) -> None:
     rows = []
     kernels = [] if args.kernels else None
     if args.case is None:
-        print("ms per step by stage; dt = 0.1 sqrt(h/g) fixed")
+        print(f"ms per step by stage; dt = 0.1 sqrt(h/g) fixed {' '.join(args.physics)}")
         runs = (
-            lambda size=size: run(size, args.steps, args.max_seconds, args.warm, kernels)
+            lambda size=size: run(size, args.steps, args.max_seconds, args.warm, kernels, overrides)
             for size in sizes
         )
     else:

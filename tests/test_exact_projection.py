@@ -56,7 +56,9 @@ def _left(monkeypatch, sets, method: str, steps: int) -> np.ndarray:
 
 def test_the_exact_projection_removes_more_divergence_than_a_pass(monkeypatch):
     exact = _left(monkeypatch, ["sph.projection=exact"], "project_exactly", 30)
-    passes = _left(monkeypatch, ["sph.projection_passes=2"], "reproject", 30)
+    passes = _left(
+        monkeypatch, ["sph.projection=approximate", "sph.projection_passes=2"], "reproject", 30
+    )
     assert exact.size == passes.size == 30
     # measured: a pass leaves 0.57-0.86 of the residual (median 0.84); the exact
     # projection's 4 iterations 0.15-0.62 (median 0.47; 1, 2 and 8 iterations: medians
@@ -85,7 +87,7 @@ def test_the_operator_is_the_source_stages_divergence_of_the_gradient():
     gx, gz = flume.pressure_gradient(nb, reg, p, pd)
     flume.correct(reg, us, ws, gx, gz, p, dt)
     rows = reprojection.exact_rows(flume, reg)
-    op = reprojection._ExactOperator(flume, nb, reg, rows)
+    op = reprojection._ExactOperator(flume, reg, reprojection.exact_pairs(flume, nb, reg), rows)
     rng = np.random.default_rng(7)
     phi = rng.normal(size=int(flume.active.sum())) * 100.0  # Pa
     a_phi = op.matvec(phi, np.empty_like(phi))
@@ -210,7 +212,7 @@ def test_the_next_solve_starts_from_its_own_last_answer():
 def test_still_water_stays_still_with_the_exact_projection():
     tank = ["resolution.dx=0.02", "tank.length=0.4", "tank.height=0.4", "tank.water_depth=0.3"]
     speeds = []
-    for sets in ([], ["sph.projection=exact"]):
+    for sets in (["sph.projection=approximate"], []):  # the exact projection: the default
         flume = _step(load_case("hydrostatic", [*tank, *sets]), 50)
         speeds.append(float(np.hypot(flume.particles.u, flume.particles.w)[flume.fluid].max()))
     # measured after 50 steps: 3.4e-5 m/s with the approximate projection, 6.9e-6 with
@@ -219,8 +221,12 @@ def test_still_water_stays_still_with_the_exact_projection():
     assert speeds[1] < max(2.0 * speeds[0], 1e-5), speeds
 
 
-def test_the_approximate_projection_is_the_default():
-    assert load_case("solitary").sph.projection == "approximate"
+def test_the_exact_projection_is_the_consistent_schemes_default():
+    assert load_case("solitary").sph.projection == "exact"
+    assert load_case("hydrostatic").sph.projection == "exact"
+    # the paper's formulations keep the paper's projection
+    for scheme in ("paper", "eq15"):
+        assert load_case("solitary", [f"sph.scheme={scheme}"]).sph.projection == "approximate"
 
 
 @pytest.mark.parametrize("iterations", [0, 9])
@@ -235,9 +241,23 @@ def test_the_number_of_iterations_is_checked(iterations):
         ["sph.scheme=eq15"],
         ["sph.density_correction=0.5"],
         ["sph.projection_passes=2"],
+        ["sph.divergence=difference"],
     ],
 )
 def test_the_exact_projection_refuses_what_it_cannot_do(sets):
     with pytest.raises(CaseError, match="sph.projection = 'exact'"):
         load_case("solitary", [*sets, "sph.projection=exact"])
-    load_case("solitary", sets)
+    if sets != ["sph.scheme=eq15"]:  # the default refuses them too, naming the way out
+        with pytest.raises(CaseError, match="set sph.projection = 'approximate'"):
+            load_case("solitary", sets)
+    load_case("solitary", [*sets, "sph.projection=approximate"])
+
+
+def test_a_flume_built_by_hand_refuses_the_exact_projection_it_cannot_do():
+    from isphflume.geometry import hydrostatic_tank
+    from isphflume.physics import Physics
+
+    pa = hydrostatic_tank(0.4, 0.4, 0.2, 0.02)
+    with pytest.raises(ValueError, match="projection='approximate'"):
+        Flume(pa, Physics(dx=0.02, h=0.026, gradient="symmetric"))
+    Flume(pa, Physics(dx=0.02, h=0.026, gradient="symmetric", projection="approximate"))

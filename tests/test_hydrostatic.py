@@ -265,6 +265,8 @@ def test_every_divergence_and_wall_flow_keeps_the_equilibrium(tmp_path, divergen
     # 3.9e-5 m/s with the corrected divergence, 4.4e-5 with the difference form, the
     # shifting's response to round-off; the bound is the equilibrium test's)
     overrides = [*OVERRIDES, f"sph.divergence={divergence}", f"sph.wall_flow={wall_flow}"]
+    if divergence == "difference":  # the exact projection's divergence is the corrected one
+        overrides.append("sph.projection=approximate")
     summary = run(load_case("hydrostatic", overrides), tmp_path)
     fastest = np.array(summary["max_speed_history"])[:, 1].max()
     assert fastest < 1e-3, f"{fastest:.3g} m/s"

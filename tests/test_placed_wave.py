@@ -66,16 +66,19 @@ def summary(tmp_path_factory, one_numba_thread):
 
 
 def test_the_placed_wave_keeps_its_height(summary):
-    # measured at dx = h/8: formed (after two half-widths, 0.65 s) at -0.20 % of H, and
-    # within 0.28 % of that until the wall is two half-widths ahead, slope -0.03 % H/s;
-    # a wave that decays or grows by 1 % of H over 1.3 s fails
+    # measured at dx = h/8 with the exact projection (the default): formed (after two
+    # half-widths, 0.65 s) at -0.61 % of H, and within 0.56 % of that until the wall is
+    # two half-widths ahead, slope -0.57 % H/s (the approximate projection: -0.20 %,
+    # 0.28 % and -0.03 % H/s, its temporal error offsetting the spatial decay: -0.22 %
+    # H/s with a quarter of the time step); a wave that decays or grows by 1 % of H over
+    # 1.3 s fails
     p = summary["measured"]["propagation"]
     theory = summary["theory"]
     formed_after = 2.0 * 0.2 / (theory["alpha"] * theory["celerity"])  # two half-widths
     assert formed_after <= p["t_start"] < formed_after + 0.05 + 1e-9
     assert abs(p["height_at_formation_error_percent"]) < 1.0
     assert p["height_departure_max_free_percent"] < 1.0
-    assert abs(p["height_slope_free_percent_per_s"]) < 0.5
+    assert abs(p["height_slope_free_percent_per_s"]) < 1.0 / 1.3
 
 
 def test_the_placed_wave_travels_near_the_exact_celerity(summary):

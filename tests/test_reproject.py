@@ -33,7 +33,13 @@ def _residuals(monkeypatch, passes: int, steps: int) -> np.ndarray:
     after each pass, over the first ``steps`` steps of the placed eps = 0.5 wave in the
     coarse CI flume (dx = h/8)."""
     case = load_case(
-        "solitary", [*PLACED_WAVE, "wave.epsilon=0.5", f"sph.projection_passes={passes}"]
+        "solitary",
+        [
+            *PLACED_WAVE,
+            "wave.epsilon=0.5",
+            "sph.projection=approximate",
+            f"sph.projection_passes={passes}",
+        ],
     )
     seen = []
     original = Flume.reproject
@@ -75,7 +81,8 @@ def test_still_water_stays_still_with_a_second_pass():
     tank = ["resolution.dx=0.02", "tank.length=0.4", "tank.height=0.4", "tank.water_depth=0.3"]
     speeds = []
     for passes in (1, 2):
-        flume = _step(load_case("hydrostatic", [*tank, f"sph.projection_passes={passes}"]), 50)
+        sets = ["sph.projection=approximate", f"sph.projection_passes={passes}"]
+        flume = _step(load_case("hydrostatic", [*tank, *sets]), 50)
         speeds.append(float(np.hypot(flume.particles.u, flume.particles.w)[flume.fluid].max()))
     # measured after 50 steps: 3.4e-5 m/s with one pass, 1.2e-5 with two; a pass that
     # stirred still water would show here
@@ -96,6 +103,7 @@ def test_further_passes_need_a_gradient_linear_in_p(sets):
     # eq. 15's gradient (its hydrostatic correction, repulsion cap, wall floor) is not
     # linear in p, and the pass leaves the density-invariant term out of its right-hand
     # side: the combination is refused, not run wrong
+    approximate = [*sets, "sph.projection=approximate"]
     with pytest.raises(CaseError, match="projection_passes"):
-        load_case("solitary", [*sets, "sph.projection_passes=2"])
-    load_case("solitary", sets)  # one pass: fine
+        load_case("solitary", [*approximate, "sph.projection_passes=2"])
+    load_case("solitary", approximate)  # one pass: fine

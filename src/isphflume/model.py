@@ -69,6 +69,7 @@ from .regions import EXTRAPOLATION_MIN, SPLASH_NEIGHBOURS, WET_BELOW, Regions
 from .shifting import SHIFT_BAND_DIV_R, SHIFT_CAP, SHIFT_COUNTED, SHIFT_WALL_GAP
 from .sph import consistent as cs
 from .sph.eq15 import eq15_gradient
+from .sph.exact_pairs import ExactPairs
 from .sph.kernel import lattice_stiffness, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
 from .sph.ppe import PressureSolver, assemble, assembled_diagonal_inverse
@@ -138,8 +139,18 @@ class Flume:
         # wall normals (into the fluid): from each wall particle's dummies towards it
         self.normal_x, self.normal_z = wall_normals(pa)
         self._pairs = NeighbourBuffers()
+        self.exact_pairs = ExactPairs()  # sph.projection = "exact"'s operator's buffers
         self._paddle_at = PaddleAt()
         self.consistent = self.physics.gradient == "consistent"
+        if self.physics.projection == "exact" and not (
+            self.consistent
+            and self.physics.divergence == "corrected"
+            and self.physics.density_correction == 0
+        ):
+            raise ValueError(
+                "the exact projection needs the consistent gradient, the corrected"
+                " divergence and no density term (Physics(projection='approximate'))"
+            )
         # the consistent pressure gradient (sph.gradient_intercept)
         self._grad_p = (
             cs.fitted_gradient if self.physics.gradient_intercept == "fitted" else _own_gradient

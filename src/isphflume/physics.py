@@ -44,7 +44,7 @@ class Physics:
     wall_flow: str = "wall"
     divergence_free_at: str = "end"
     projection_passes: int = 1  # PPE projections a step (Flume.reproject after the first)
-    projection: str = "approximate"  # or "exact": Flume.project_exactly after the solve
+    projection: str = "exact"  # or "approximate": Flume.project_exactly after the solve
     projection_iterations: int = 4  # GMRES iterations of the exact projection
     gradient_intercept: str = "fitted"
     free_surface_pressure: str = "extrapolated"

@@ -69,14 +69,16 @@ def source(flume, nb, reg: Regions, us, ws, dt: float):
     return source, (accel_x, accel_z), offset
 
 
-def divergence_source(flume, nb, reg: Regions, u, w, dt: float):
+def divergence_source(flume, nb, reg: Regions, u, w, dt: float, divergence=None):
     """-(rho/dt) (div u - s) on the fluid (Pa/m^2; 0 elsewhere), s the step-end
     divergence when sph.divergence_free_at = "end": the fluid rows' right-hand side
     before the density-invariant term and the walls' and dummies' terms, for u* (the
     source stage) or for u^{n+1} (what a further pass of the projection removes,
-    :meth:`~isphflume.model.Flume.reproject`)."""
+    :meth:`~isphflume.model.Flume.reproject`).  ``divergence(u, w)``, when given, stands
+    for :func:`velocity_divergence` (the exact projection's pair sums)."""
     ph = flume.physics
-    source = -(ph.density / dt) * velocity_divergence(flume, nb, reg, u, w)
+    div = velocity_divergence(flume, nb, reg, u, w) if divergence is None else divergence(u, w)
+    source = -(ph.density / dt) * div
     # (the matrix is minus the Laplacian)
     if ph.divergence_free_at == "end":
         # div u^{n+1} = s here, so that it is 0 at the step's end

@@ -58,14 +58,21 @@ def reproject(flume, nb, reg: Regions, dt: float):
 class _ExactOperator:
     """phi (Pa, on the PPE's unknowns, the active particles) -> the exact projection's rows
     (Pa/m^2): -div(grad phi) on :func:`exact_rows` (the source stage's divergence of the
-    correct stage's gradient; minus the Laplacian, as the PPE's matrix's rows are), and
-    the step's matrix's own rows on the others (the walls' Neumann rows, the surface's
-    extrapolated ones, the Dirichlet rows and the contact lines' rows, homogeneous).
-    Keeps grad phi of each phi it is applied to, in order (Pa/m)."""
+    correct stage's gradient, as the pair coefficients of :mod:`.sph.exact_pairs`; minus
+    the Laplacian, as the PPE's matrix's rows are), and the step's matrix's own rows on
+    the others (the walls' Neumann rows, the surface's extrapolated ones, the Dirichlet
+    rows and the contact lines' rows, homogeneous).  Keeps grad phi of each phi it is
+    applied to, in order (Pa/m)."""
 
-    def __init__(self, flume, nb, reg: Regions, rows: np.ndarray) -> None:
-        self.flume, self.nb, self.reg = flume, nb, reg
+    def __init__(self, flume, reg: Regions, pairs, rows: np.ndarray) -> None:
+        self.flume, self.reg, self.pairs = flume, reg, pairs
         self.rows = rows[flume.active]
+        self.particle = np.flatnonzero(flume.active)  # unknown -> particle
+        # particle -> the unknown whose phi it takes (flume.everywhere's expansion)
+        take = flume.unknown.copy()
+        take[reg.dirichlet] = -1
+        take[flume.dummy] = take[flume.dummy_wall]
+        self.take = take
         self.matrix = flume.solver.last_matrix
         self.gradients = []
 
@@ -74,14 +81,25 @@ class _ExactOperator:
         return self.flume.everywhere(self.reg, phi_active)
 
     def matvec(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
-        fl = self.flume
-        phi = self.phi(x)
-        gx, gz = fl.pressure_gradient(self.nb, self.reg, phi, phi)
-        self.gradients.append((gx, gz))
-        div = ppe_source.velocity_divergence(fl, self.nb, self.reg, gx, gz)[fl.active]
-        self.matrix.matvec(x, out)
-        out[self.rows] = -div[self.rows]
+        pairs = self.pairs
+        pairs.operator_rows(x, self.take, self.particle, self.rows, self.matrix, out)
+        self.gradients.append((pairs.px.copy(), pairs.pz.copy()))
         return out
+
+
+def exact_pairs(flume, nb, reg: Regions):
+    """The pair coefficients (:class:`.sph.exact_pairs.ExactPairs`, in ``flume``'s buffers)
+    of :meth:`~isphflume.model.Flume.pressure_gradient` (the consistent gradient over the
+    fluid, the wet walls and their dummies, with ``lmat``; fitted off the surface with
+    sph.gradient_intercept = "fitted"; 0 on a splash) and of
+    :func:`.ppe_source.velocity_divergence` (corrected, over the fluid, with ``lfluid``).
+    tests/test_exact_pairs.py holds them to those two functions."""
+    f = flume.fluid
+    fitted = flume.physics.gradient_intercept == "fitted"
+    fit = f & ~reg.surface if fitted else np.zeros_like(f)
+    return flume.exact_pairs.build(
+        nb, flume.vol, f, ~reg.dry, reg.lmat, fit, reg.splash, reg.lfluid
+    )
 
 
 def exact_rows(flume, reg: Regions) -> np.ndarray:
@@ -114,11 +132,13 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     if precond is None:  # the step's solve had nothing to solve
         return zero
     rows = exact_rows(flume, reg)
-    source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt)
+    pairs = exact_pairs(flume, nb, reg)
+    # the source stage's divergence of u^{n+1} (to round-off: the pairs' sums)
+    source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt, pairs.divergence)
     b = np.where(rows, source, 0.0)[flume.active]
     if not b.any():
         return zero
-    a = _ExactOperator(flume, nb, reg, rows)
+    a = _ExactOperator(flume, reg, pairs, rows)
     cycles = []  # GMRES's coefficients: phi = sum_i y_i z_i over the vectors a saw
     phi_active, _, _ = krylov.gmres(
         a, b, np.zeros_like(b), precond, 0.0, iterations, restart=iterations, coefficients=cycles
@@ -138,4 +158,4 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     return gx, gz
 
 
-__all__ = ["exact_projection", "exact_rows", "reproject"]
+__all__ = ["exact_pairs", "exact_projection", "exact_rows", "reproject"]

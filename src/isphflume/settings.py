@@ -153,6 +153,7 @@ SCHEMES: dict[str, dict[str, Any]] = {
         "wall_flow": "neighbour",
         "divergence_free_at": "solve",
         "free_surface_walls": "all",
+        "projection": "approximate",
     },
     # eq. 15 with the treatments of the last stops (surface reference, capped repulsion,
     # mirrored surface gradient, hydrostatic correction, particle-scale viscosity)
@@ -171,6 +172,7 @@ SCHEMES: dict[str, dict[str, Any]] = {
         "wall_flow": "neighbour",
         "divergence_free_at": "solve",
         "free_surface_walls": "all",
+        "projection": "approximate",
     },
 }
 
@@ -304,7 +306,7 @@ class SPH(Section):
         " with 1); not the default",
     )
     projection: Literal["approximate", "exact"] = Field(
-        "approximate",
+        "exact",
         description="the projection: approximate (the paper's: one PPE solve with the"
         " Laplacian, whose discrete div(grad) is not the divergence of the discrete"
         " gradient, so u^n+1 keeps about half the divergence the solve was to remove) or"
@@ -312,7 +314,9 @@ class SPH(Section):
         " (dt/rho) div(grad phi) = div u^n+1 - s itself (the source stage's divergence of the"
         " correct stage's gradient), preconditioned by the solve's V-cycle, and u^n+1,"
         " p take grad phi and phi (Flume.project_exactly; README, 'The exact projection')."
-        " Needs the consistent gradient and no density-invariant term",
+        " Needs the consistent gradient, the corrected divergence and no density-invariant"
+        " term. exact by default in the consistent scheme; the paper and eq15 schemes"
+        " keep approximate",
     )
     projection_iterations: int = Field(
         4,
@@ -418,16 +422,21 @@ class SPH(Section):
                 " sph.density_correction = 0"
             )
         if self.projection == "exact" and (
-            self.gradient != "consistent" or self.density_correction > 0
+            self.gradient != "consistent"
+            or self.density_correction > 0
+            or self.divergence != "corrected"
         ):
             raise ValueError(
-                "sph.projection = 'exact' needs sph.gradient = 'consistent' and"
-                " sph.density_correction = 0"
+                "sph.projection = 'exact' (the consistent scheme's default) needs"
+                " sph.gradient = 'consistent', sph.divergence = 'corrected' and"
+                " sph.density_correction = 0; with the others set sph.projection ="
+                " 'approximate'"
             )
         if self.projection == "exact" and self.projection_passes > 1:
             raise ValueError(
-                "sph.projection = 'exact' and sph.projection_passes > 1 both project u^n+1"
-                " again: pick one (leave sph.projection_passes = 1)"
+                "sph.projection = 'exact' (the consistent scheme's default) and"
+                " sph.projection_passes > 1 both project u^n+1 again: pick one (with"
+                " passes, set sph.projection = 'approximate')"
             )
         return self
 

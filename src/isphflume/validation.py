@@ -316,10 +316,11 @@ QUICK: tuple[Study, ...] = (
                 "m/s",
                 EXACT,
                 "percent",
-                -1.50,
-                0.50,
-                "measured -0.50 % (the step-end divergence and the wet-wall surface test;"
-                " -0.73 % before them); band +-1 %",
+                -1.46,
+                0.54,
+                "measured -0.46 % with the exact projection (-0.50 % with the approximate"
+                " one; -0.73 % before the step-end divergence and the wet-wall surface"
+                " test); band +-1 %",
             ),
             Check(
                 "celerity",
@@ -327,9 +328,10 @@ QUICK: tuple[Study, ...] = (
                 "m/s",
                 GRIMSHAW,
                 "percent",
-                -1.51,
-                0.49,
-                "measured -0.51 % (-0.75 % before); band +-1 %",
+                -1.47,
+                0.53,
+                "measured -0.47 % with the exact projection (-0.51 % with the approximate"
+                " one, -0.75 % before); band +-1 %",
             ),
             Check(
                 "crest height at formation",
@@ -337,9 +339,10 @@ QUICK: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -2.61,
-                0.39,
-                "measured -1.11 % at 2.45 s (-1.79 % before the step-end divergence); band +-1.5 %",
+                -2.86,
+                0.14,
+                "measured -1.36 % at 2.45 s with the exact projection (-1.11 % with the"
+                " approximate one, -1.79 % before the step-end divergence); band +-1.5 %",
             ),
             Check(
                 "crest height at t = 3 s",
@@ -347,9 +350,10 @@ QUICK: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -2.84,
-                0.16,
-                "measured -1.34 % (-2.33 % before the step-end divergence); band +-1.5 %",
+                -3.40,
+                -0.40,
+                "measured -1.90 % with the exact projection (-1.34 % with the approximate"
+                " one, -2.33 % before the step-end divergence); band +-1.5 %",
             ),
             Check(
                 "crest height at t = 5 s",
@@ -357,11 +361,12 @@ QUICK: tuple[Study, ...] = (
                 "m",
                 "target H",
                 "percent",
-                -3.12,
-                -0.12,
-                "measured -1.62 % (-1.69 % with the fitted gradient, 36731e0; -0.5 % of H"
-                " since formation; -3.29 % before the step-end divergence, and before that"
-                " the crest grew to +1.25 %); band +-1.5 %",
+                -4.24,
+                -1.24,
+                "measured -2.74 % with the exact projection, -1.4 % of H since formation"
+                " (the approximate one: -1.62 %, -0.5 % of H since formation, its temporal"
+                " error offsetting the spatial decay; -3.29 % before the step-end"
+                " divergence, and before that the crest grew to +1.25 %); band +-1.5 %",
             ),
             Check(
                 "profile RMS error at t = 3 s",
@@ -371,8 +376,9 @@ QUICK: tuple[Study, ...] = (
                 "difference",
                 0.0,
                 0.035,
-                "measured 0.021 H (0.019 H before the step-end divergence, 0.026 H before"
-                " the walls' rows and the corrected divergence); band 0.035 H",
+                "measured 0.021 H with either projection (0.019 H before the step-end"
+                " divergence, 0.026 H before the walls' rows and the corrected divergence);"
+                " band 0.035 H",
             ),
             Check(
                 "fluid volume change at 5 s",
@@ -382,7 +388,8 @@ QUICK: tuple[Study, ...] = (
                 "difference",
                 -0.5,
                 0.5,
-                "measured -0.016 % (-0.002 % before the step-end divergence); band +-0.5 %",
+                "measured -0.036 % with the exact projection (-0.016 % with the approximate"
+                " one, -0.002 % before the step-end divergence); band +-0.5 %",
             ),
         ),  # fmt: skip
         "h = 0.2 m, eps = 0.3, 10 m channel, dx = 0.02 m (10 particles over h), 5 s",
