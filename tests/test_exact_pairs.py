@@ -65,3 +65,43 @@ def test_the_pairs_gradient_and_divergence_are_the_steps(intercept):
     assert interior.sum() > 100
     assert np.allclose(px[interior], 2.0, atol=1e-9) and np.allclose(pz[interior], -3.0, atol=1e-9)
     assert np.abs(div[interior]).max() < 1e-6
+
+
+def test_the_pairs_follow_the_gradients_branches():
+    """Splashes (no pressure), degenerate supports (L = I, the own intercept) and fits
+    the Schur complement refuses (FIT_MIN): the branches a wave reaches only now and
+    then, forced here on a few particles of one state."""
+    import dataclasses
+
+    flume, nb, reg = _state([])
+    f = flume.fluid
+    rng = np.random.default_rng(5)
+    fluid = np.flatnonzero(f)
+    splash = reg.splash.copy()
+    splash[rng.choice(fluid, 20, replace=False)] = True
+    lxx, lxz, lzz, ok = (a.copy() for a in reg.lmat)
+    flat = rng.choice(fluid, 20, replace=False)  # L = I, ok False
+    lxx[flat], lxz[flat], lzz[flat], ok[flat] = 1.0, 0.0, 1.0, False
+    # a large L makes the Schur complement W0 - gC . L gC fall below FIT_MIN W0 where the
+    # support is one-sided (gC != 0)
+    big = rng.choice(fluid, 200, replace=False)
+    lxx[big] *= 1e6
+    lzz[big] *= 1e6
+    reg = dataclasses.replace(reg, splash=splash, lmat=(lxx, lxz, lzz, ok))
+    phi = flume.everywhere(reg, rng.normal(size=int(flume.active.sum())) * 50.0)
+    _, px, pz = reprojection.exact_pairs(flume, nb, reg).divergence_of_gradient(phi)
+    gx, gz = flume.pressure_gradient(nb, reg, phi, phi)
+    assert np.all(gx[splash] == 0) and np.all(px[splash] == 0)
+    for got, want in ((px, gx), (pz, gz)):
+        scale = np.abs(want).max(axis=None)
+        assert np.all(np.abs(got - want) <= 1e-12 * np.maximum(np.abs(want), scale * 1e-6))
+
+
+def test_a_flume_with_the_exact_projection_refuses_further_passes():
+    from isphflume.geometry import hydrostatic_tank
+    from isphflume.model import Flume
+    from isphflume.physics import Physics
+
+    pa = hydrostatic_tank(0.4, 0.4, 0.2, 0.02)
+    with pytest.raises(ValueError, match="one projection pass"):
+        Flume(pa, Physics(dx=0.02, h=0.026, projection_passes=2))

@@ -146,10 +146,12 @@ class Flume:
             self.consistent
             and self.physics.divergence == "corrected"
             and self.physics.density_correction == 0
+            and self.physics.projection_passes == 1
         ):
             raise ValueError(
                 "the exact projection needs the consistent gradient, the corrected"
-                " divergence and no density term (Physics(projection='approximate'))"
+                " divergence, no density term and one projection pass"
+                " (Physics(projection='approximate'))"
             )
         # the consistent pressure gradient (sph.gradient_intercept)
         self._grad_p = (

@@ -28,7 +28,7 @@ from .consistent import FIT_MIN
 
 @njit(cache=True, parallel=True)
 def _coefficients(ptr, idx, xij, zij, fij, vol, fluid, include, lxx, lxz, lzz, ok, fit,
-                  cut, fxx, fxz, fzz, gx, gz, dx, dz, ex, ez, sx, sz):  # fmt: skip
+                  fit_min, cut, fxx, fxz, fzz, gx, gz, dx, dz, ex, ez, sx, sz):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         dx[i] = 0.0
@@ -65,7 +65,7 @@ def _coefficients(ptr, idx, xij, zij, fij, vol, fluid, include, lxx, lxz, lzz, o
         inv_schur = 0.0
         if fit[i] and ok[i]:
             schur = w0 - (cx * lcx + cz * lcz)
-            fitted = schur > FIT_MIN * w0
+            fitted = schur > fit_min * w0
             if fitted:
                 inv_schur = 1.0 / schur
         keep = not cut[i]  # a splash feels no pressure: its row is 0
@@ -176,7 +176,7 @@ class ExactPairs:
         0, a splash's) and of the corrected divergence over the fluid with ``lfluid``'s
         (lxx, lxz, lzz), on the fluid rows.  Returns self."""
         nnz, n = nb.idx.size, nb.ptr.size - 1
-        if nnz > self.capacity:
+        if nnz > self.capacity or not self._pairs:
             self.capacity = int(1.25 * nnz) + 64
             self._pairs = tuple(np.empty(self.capacity) for _ in range(4))
         if n != self.n:
@@ -186,8 +186,9 @@ class ExactPairs:
         self.gx, self.gz, self.ex, self.ez = (a[:nnz] for a in self._pairs)
         self.dx, self.dz, self.sx, self.sz, self.phi, self.px, self.pz, self.div = self._rows
         lxx, lxz, lzz, ok = lmat
+        # FIT_MIN passed, not read as a global: numba's cache would keep an old value
         _coefficients(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, fluid, include, lxx, lxz,
-                      lzz, ok, fit, cut, *lfluid[:3], self.gx, self.gz, self.dx, self.dz,
+                      lzz, ok, fit, FIT_MIN, cut, *lfluid[:3], self.gx, self.gz, self.dx, self.dz,
                       self.ex, self.ez, self.sx, self.sz)  # fmt: skip
         return self
 
