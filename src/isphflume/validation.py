@@ -484,7 +484,7 @@ FULL: tuple[Study, ...] = (
                 -0.75,
                 0.25,
                 "README: -0.25 % (dx = 0.008 m, 10 s; -0.37 % before the step-end"
-                " divergence); band +-0.5 %",
+                " divergence; -0.23 % with either projection at 524302e); band +-0.5 %",
             ),
             Check(
                 "crest height at formation",
@@ -494,7 +494,8 @@ FULL: tuple[Study, ...] = (
                 "percent",
                 -2.07,
                 -0.07,
-                "README: -1.07 % (-1.27 % before the step-end divergence); band +-1 %",
+                "README: -1.07 % (-1.27 % before the step-end divergence; -1.10 % with the"
+                " exact projection, -0.92 % with the approximate one at 524302e); band +-1 %",
             ),
             Check(
                 "crest height at t = 5 s",
@@ -504,7 +505,9 @@ FULL: tuple[Study, ...] = (
                 "percent",
                 -3.03,
                 -0.03,
-                "README: -1.53 % (-2.02 % before the step-end divergence); band +-1.5 %",
+                "README: -1.53 % (-2.02 % before the step-end divergence; -1.60 % with the"
+                " exact projection at 524302e, -1.07 % with the approximate one at d2662d7);"
+                " band +-1.5 %",
             ),
             Check(
                 "profile RMS error at t = 3 s",
@@ -535,7 +538,8 @@ FULL: tuple[Study, ...] = (
                 0.0,
                 0.03,
                 "measured 0.0046 (c826bde's profile read back; 0.031 against Grimshaw,"
-                " whose own u is 0.033 off the exact wave's); band: issue 12's 0.03",
+                " whose own u is 0.033 off the exact wave's; 0.0061 with the exact"
+                " projection at 524302e); band: issue 12's 0.03",
             ),
         ),  # fmt: skip
         "h = 0.2 m, eps = 0.3, dx = 0.008 m (25 particles over h), 10 s, 36 682 particles",
