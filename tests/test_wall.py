@@ -134,6 +134,20 @@ def test_a_wall_below_the_runup_is_warned_of(caplog):
     assert "overtop" not in caplog.text
 
 
+def test_the_exact_projection_over_a_slope_is_warned_of(caplog):
+    # measured: on the run-up case's beach the exact projection made energy (README,
+    # 'Run-up on a beach'); the built-in runup case sets the approximate one
+    with caplog.at_level("WARNING", logger="isphflume"):
+        load_case("runup", ["sph.projection=exact"])
+    assert "not flat" in caplog.text
+    for sets in (["sph.projection=exact"], []):  # a flat bed; the runup case as built
+        caplog.clear()
+        with caplog.at_level("WARNING", logger="isphflume"):
+            load_case("solitary" if sets else "runup", sets)
+        assert "not flat" not in caplog.text
+    assert load_case("runup").sph.projection == "approximate"
+
+
 @pytest.mark.parametrize("value", ["0.5", "1", "tall"])
 def test_a_wall_height_is_auto_or_above_the_water(value):
     from isphflume.config import CaseError

@@ -29,6 +29,7 @@ from .solitary_settings import (
     Measure,
     Wave,
     wall_height_factor,
+    warn_if_exact_on_a_slope,
     warn_if_overtopped,
 )
 
@@ -193,6 +194,7 @@ class Solitary(Kind):
         check_profile(case.bed, *_channel(case), dx)
         if case.bed.flat:
             warn_if_overtopped(case)
+        warn_if_exact_on_a_slope(case)
         if case.wave.paddle == "exact" and case.wave.epsilon > EXACT_EPSILON_MAX:
             raise ValueError(
                 f'wave.paddle = "exact" needs wave.epsilon <= {EXACT_EPSILON_MAX}'

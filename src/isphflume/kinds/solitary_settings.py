@@ -175,3 +175,19 @@ def warn_if_overtopped(case) -> None:
             ' where only the box clamp holds the fluid in; "auto" gives %.3g',
             f.height_factor, top, _auto_height(runup),
         )  # fmt: skip
+
+
+def warn_if_exact_on_a_slope(case) -> None:
+    """Log a warning when the exact projection (the consistent scheme's default) runs over a
+    bed that is not flat: on the run-up case's beach it made energy (E - W +196 % of the
+    paddle's work against +9.9 % with the approximate projection, README 'Run-up on a
+    beach'), from rows by the sloping wall; the built-in runup case sets the approximate
+    one."""
+    import logging
+
+    if case.sph.projection == "exact" and not case.bed.flat:
+        logging.getLogger("isphflume").warning(
+            "sph.projection = 'exact' over a bed that is not flat: on the run-up case's"
+            " beach it made energy (README, 'Run-up on a beach'); the built-in runup case"
+            " sets sph.projection = 'approximate'"
+        )
