@@ -142,17 +142,7 @@ class Flume:
         self.exact_pairs = ExactPairs()  # sph.projection = "exact"'s operator's buffers
         self._paddle_at = PaddleAt()
         self.consistent = self.physics.gradient == "consistent"
-        if self.physics.projection == "exact" and not (
-            self.consistent
-            and self.physics.divergence == "corrected"
-            and self.physics.density_correction == 0
-            and self.physics.projection_passes == 1
-        ):
-            raise ValueError(
-                "the exact projection needs the consistent gradient, the corrected"
-                " divergence, no density term and one projection pass"
-                " (Physics(projection='approximate'))"
-            )
+        reprojection.check(self.physics)  # what the exact projection needs, if it is on
         # the consistent pressure gradient (sph.gradient_intercept)
         self._grad_p = (
             cs.fitted_gradient if self.physics.gradient_intercept == "fitted" else _own_gradient

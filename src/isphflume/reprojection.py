@@ -25,6 +25,24 @@ from .regions import Regions
 from .sph import krylov
 
 
+def check(physics) -> None:
+    """Refuse sph.projection = "exact" (``physics.projection``) where it cannot run: it
+    needs the consistent gradient (linear in p), the corrected divergence (the pair
+    coefficients' operator), no density-invariant term (the right-hand side is the
+    divergence alone) and one projection pass (it replaces the further passes)."""
+    if physics.projection == "exact" and not (
+        physics.gradient == "consistent"
+        and physics.divergence == "corrected"
+        and physics.density_correction == 0
+        and physics.projection_passes == 1
+    ):
+        raise ValueError(
+            "the exact projection needs the consistent gradient, the corrected"
+            " divergence, no density term and one projection pass"
+            " (Physics(projection='approximate'))"
+        )
+
+
 def _take(flume, phi: np.ndarray, gx: np.ndarray, gz: np.ndarray, dt: float) -> None:
     """u^{n+1} -= dt/rho grad phi on the fluid, p += phi, and phi's work on the paddle."""
     pa, f = flume.particles, flume.fluid
@@ -158,4 +176,4 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     return gx, gz
 
 
-__all__ = ["exact_pairs", "exact_projection", "exact_rows", "reproject"]
+__all__ = ["check", "exact_pairs", "exact_projection", "exact_rows", "reproject"]
