@@ -4,6 +4,7 @@ for any case (a wave: the free surface costs the PPE more iterations than still 
 Run on demand (not a test):
 
     python benchmarks/step_cost.py [--sizes 10000,40000,160000] [--steps 20] [--json FILE]
+    python benchmarks/step_cost.py --physics projection=approximate   # a Physics field
     python benchmarks/step_cost.py --case solitary [--set resolution.dx=0.02] [--end 1.0]
 
 With ``--case`` (a built-in case's name or a TOML file, and ``--set`` overrides) the
@@ -28,7 +29,9 @@ large, so each row's peak is its own).
 Each size is a hydrostatic tank (geometry.hydrostatic_tank) two depths long, with walls
 two cells above the water and three dummy layers, its depth chosen so that the total
 particle count (fluid + wall + dummy) is closest to the size asked for; dx = 0.01 m,
-h = 1.3 dx, all other Physics and PressureSolver settings their defaults.  A small tank
+h = 1.3 dx, all other Physics and PressureSolver settings their defaults (``--physics
+FIELD=VALUE`` sets a Physics field: ``projection=approximate`` times the paper's
+projection, the default being the exact one since session 18).  A small tank
 is stepped first so that numba's compilation is not timed.  Every step uses the fixed
 dt = 0.1 sqrt(h / g) (the force coefficient of eq. 20 until 3a2ca13, kept so that the
 rows compare with earlier stops').  ``--warm N`` takes N
