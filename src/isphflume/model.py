@@ -280,11 +280,16 @@ class Flume:
     def everywhere(self, reg: Regions, on_unknowns: np.ndarray) -> np.ndarray:
         """A pressure (Pa) over all particles from its values on the PPE's unknowns (the
         active particles): 0 on the Dirichlet rows, a dummy's its wall's."""
-        p = np.zeros(self.particles.n)
-        p[self.active] = on_unknowns
-        p[reg.dirichlet] = 0.0
-        p[self.dummy] = p[self.dummy_wall]
-        return p
+        take = self.taken_from(reg)
+        return np.where(take >= 0, on_unknowns[take], 0.0)
+
+    def taken_from(self, reg: Regions) -> np.ndarray:
+        """particle -> the unknown whose value it takes in :meth:`everywhere`: its own
+        (active), its wall's (a dummy), -1 on the Dirichlet rows (0)."""
+        take = self.unknown.copy()
+        take[reg.dirichlet] = -1
+        take[self.dummy] = take[self.dummy_wall]
+        return take
 
     def _wall_flow(self, nb, reg: Regions):
         """What the walls' Neumann rows stop (sph.wall_flow): with "wall", the flow

@@ -22,20 +22,14 @@ import numpy as np
 
 from . import ppe_source, shifting
 from .regions import Regions
+from .settings import exact_projection_lacks
 from .sph import krylov
 
 
 def check(physics) -> None:
-    """Refuse sph.projection = "exact" (``physics.projection``) where it cannot run: it
-    needs the consistent gradient (linear in p), the corrected divergence (the pair
-    coefficients' operator), no density-invariant term (the right-hand side is the
-    divergence alone) and one projection pass (it replaces the further passes)."""
-    if physics.projection == "exact" and not (
-        physics.gradient == "consistent"
-        and physics.divergence == "corrected"
-        and physics.density_correction == 0
-        and physics.projection_passes == 1
-    ):
+    """Refuse sph.projection = "exact" (``physics.projection``) where it cannot run
+    (:func:`isphflume.settings.exact_projection_lacks`, the case file's rule)."""
+    if exact_projection_lacks(physics):
         raise ValueError(
             "the exact projection needs the consistent gradient, the corrected"
             " divergence, no density term and one projection pass"
@@ -86,11 +80,7 @@ class _ExactOperator:
         self.flume, self.reg, self.pairs = flume, reg, pairs
         self.rows = rows[flume.active]
         self.particle = np.flatnonzero(flume.active)  # unknown -> particle
-        # particle -> the unknown whose phi it takes (flume.everywhere's expansion)
-        take = flume.unknown.copy()
-        take[reg.dirichlet] = -1
-        take[flume.dummy] = take[flume.dummy_wall]
-        self.take = take
+        self.take = flume.taken_from(reg)  # particle -> the unknown whose phi it takes
         self.matrix = flume.solver.last_matrix
         self.gradients = []
 

@@ -421,18 +421,15 @@ class SPH(Section):
                 "sph.projection_passes > 1 needs sph.gradient = 'consistent' and"
                 " sph.density_correction = 0"
             )
-        if self.projection == "exact" and (
-            self.gradient != "consistent"
-            or self.density_correction > 0
-            or self.divergence != "corrected"
-        ):
+        lacks = exact_projection_lacks(self)
+        if lacks and lacks != ["projection_passes"]:
             raise ValueError(
                 "sph.projection = 'exact' (the consistent scheme's default) needs"
                 " sph.gradient = 'consistent', sph.divergence = 'corrected' and"
                 " sph.density_correction = 0; with the others set sph.projection ="
                 " 'approximate'"
             )
-        if self.projection == "exact" and self.projection_passes > 1:
+        if lacks:
             raise ValueError(
                 "sph.projection = 'exact' (the consistent scheme's default) and"
                 " sph.projection_passes > 1 both project u^n+1 again: pick one (with"
@@ -451,6 +448,24 @@ class SPH(Section):
             if "shifting" not in data and form in SHIFTING_A:
                 data = {**data, "shifting": SHIFTING_A[form]}
         return data
+
+
+def exact_projection_lacks(s) -> list[str]:
+    """The keys whose values keep sph.projection = "exact" from running, for ``s`` an SPH
+    section or a :class:`~isphflume.physics.Physics` (the same names); [] when it can
+    run or is off.  It needs the consistent gradient (linear in p), the corrected
+    divergence (the pair coefficients' operator), no density-invariant term (its
+    right-hand side is the divergence alone) and one projection pass (it replaces the
+    further passes)."""
+    if s.projection != "exact":
+        return []
+    needs = (
+        ("gradient", s.gradient == "consistent"),
+        ("divergence", s.divergence == "corrected"),
+        ("density_correction", s.density_correction == 0),
+        ("projection_passes", s.projection_passes == 1),
+    )
+    return [key for key, ok in needs if not ok]
 
 
 #: what sph.scheme fills in of the other sections' keys a case leaves out, so that the
