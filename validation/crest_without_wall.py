@@ -1,28 +1,33 @@
 """Does the wave keep its height up to 0.5 m before the end wall, the wall aside?
 
-Issue 12 asks the crest to stay within 1.5 % of its height at formation until it is 0.5 m
-from the end wall. Within about two half-widths (h/alpha) of the wall the crest is raised
-by its own reflection, which has begun while the crest is still that far out (the
-paper's wave at h = 0.2 m, eps = 0.3 has a half-width of 0.42 m; at h = 0.3 m, eps = 0.4,
-0.55 m). That rise is physics, not the scheme's error, and the wall flume's reading
-mixes the two. This script separates them: it runs the same case in a flume ``--extend``
-metres longer (the same paddle, the same resolution, the same everything), so that no
-reflection reaches the crest before it is where the wall was, and measures the crest from
-formation (summary.json's time_of_formation) to 0.5 m before the original wall's
-position: the largest departure from the height at formation and the slope of a straight
-line through the crest heights, in percent of H and percent of H a second, as
-``isphflume run`` measures them in the wall flume (diagnostics.solitary_probe).
+Issue 12 asks the crest to stay within 1.5 % of its height at formation until it is 0.5
+m from the end wall. Within about two half-widths (h/alpha) of the wall the crest is
+raised by its own reflection, which has begun while the crest is still that far out (the
+paper's wave at h = 0.2 m, eps = 0.3 has a half-width h/alpha of 0.49 m, with alpha
+Grimshaw's; at h = 0.3 m, eps = 0.4, 0.65 m). That rise is physics, not the scheme's
+error, and the wall flume's reading mixes the two. This script separates them: it runs
+the same case in a flume ``--extend`` metres longer (the same paddle, the same
+resolution, the same everything; by default four half-widths, at least 2 m, so that the
+crest is more than four half-widths from the new wall when it passes where the old one
+was), so that no reflection reaches the crest before it is where the wall was, and
+measures the crest from formation (summary.json's time_of_formation) to 0.5 m before the
+original wall's position: the largest departure from the height at formation and the
+slope of a straight line through the crest heights, in percent of H and percent of H a
+second, as ``isphflume run`` measures them in the wall flume
+(diagnostics.solitary_probe).
 
 Usage::
 
-    python validation/crest_without_wall.py OUT [--extend 3] [--set KEY=VALUE ...]
+    python validation/crest_without_wall.py OUT [--extend M] [--set KEY=VALUE ...]
     python validation/crest_without_wall.py runs/ext --set resolution.dx=0.008
     python validation/crest_without_wall.py runs/ext03 --set flume.depth=0.3 \
         --set wave.epsilon=0.4 --set resolution.dx=0.007894736842105263
 
-The run ends when the exact wave's crest would be ``--extend`` / 2 beyond the original
-wall (its time from the exact celerity); everything else is the case's (``--set`` as in
-``isphflume run``; the figures and VTK files are off).
+The run ends at (L + 2 h/alpha) / c + 1.5 s, L the original wall's distance from the
+paddle and c the exact celerity: the paddle's wave forms about a second behind a wave
+that left x = 0 at t = 0 (1.1-1.2 s for eps = 0.3-0.4), so its crest is then past
+L - 0.5 m. Everything else is the case's (``--set`` as in ``isphflume run``; the figures
+and VTK files are off).
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ import sys
 import numpy as np
 
 from isphflume import api
+from isphflume.kinds.solitary import wave_of
 from isphflume.theory.solitary import exact_values
 
 WALL_MARGIN = 0.5  # m: issue 12's "until the crest is 0.5 m from the end wall"
@@ -63,7 +69,7 @@ def crest_departure(crest: np.ndarray, formed: float, x_min: float, x_max: float
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("out", help="the run folder to write (must not exist or be empty)")
-    ap.add_argument("--extend", type=float, default=3.0, help="metres added to the flume")
+    ap.add_argument("--extend", type=float, default=None, help="metres added to the flume")
     ap.add_argument("--set", action="append", default=[], help="case override key=value")
     args = ap.parse_args(argv)
     case = api.make_case("solitary", args.set)
@@ -71,10 +77,12 @@ def main(argv: list[str] | None = None) -> int:
     length = case.flume.length_factor * depth  # the original wall's x, m
     froude, _ = exact_values(eps)
     celerity = froude * np.sqrt(case.fluid.gravity * depth)
-    end = (length + 0.5 * args.extend) / celerity
+    half_width = depth / wave_of(case).alpha  # h / alpha, m
+    extend = args.extend if args.extend is not None else max(2.0, 4.0 * half_width)
+    end = (length + 2.0 * half_width) / celerity + 1.5
     over = [
         *args.set,
-        f"flume.length_factor={(length + args.extend) / depth}",
+        f"flume.length_factor={(length + extend) / depth}",
         f"time.end={end}",
         "output.vtk=false",
         "output.figures=false",
@@ -97,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         "epsilon": eps,
         "dx": case.resolution.dx,
         "wall_at": length,
-        "flume_length": length + args.extend,
+        "flume_length": length + extend,
         "celerity_error_exact_percent": measured["propagation"].get("celerity_error_exact_percent"),
         "height_at_formation_error_percent": 100.0 * (got["height_at_formation"] / height - 1),
         "departure_max_percent": got["departure_max_percent"],
