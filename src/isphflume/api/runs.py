@@ -1,61 +1,26 @@
-"""The Python API: run a case, open a run folder, read what the flume measured.
+"""A run: its folder read from its files (:class:`Run`, :func:`load`) and a case run into
+a new folder (:func:`run`).
 
-Everything here is re-exported by the package, so a notebook needs one import::
-
-    import isphflume as isf
-
-    run = isf.run("solitary", out="runs/sol", set={"time.end": 3.0})
-    run.summary["measured"]["celerity"]          # m/s
-    run.gauges.eta.sel(gauge=4.0).plot()          # eta(t) at the gauge x = 4 m (xarray)
-    run.gauges.eta_theory.sel(gauge=4.0).plot()   # the target wave there
-    run.surface(3.0)                              # eta(x) at the snapshot nearest t = 3 s
-    run.particles(3.0)                            # x, z, u, w, p, ... of every particle
-    again = isf.load("runs/sol")                  # the same run, from its folder
-    wave = isf.theory.solitary(depth=0.2, epsilon=0.3)   # C, stroke, eta(x, t), ...
-
-A :class:`Run` reads its folder's files (``case.toml``, ``summary.json``, ``gauges.csv``,
-``particles.pvd`` and its ``.vtu`` snapshots, ``figures/``); it holds no solver state, so
-:func:`load` gives the same object for a run made by the command line, a sweep or
-:func:`run`.  Units are SI throughout: m, s, m/s, Pa, kg/m^3; energies per unit width
-(J/m); eta is the free-surface elevation above still water (m).
+A :class:`Run` holds no solver state, so :func:`load` gives the same object for a run made
+by the command line, a sweep or :func:`run`.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from datetime import datetime
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from isphflume.config import Case, CaseError, _toml_value, load_case, to_toml, validate
+from isphflume.config import Case, load_case, to_toml
+
+from .cases import Overrides, make_case
 
 if TYPE_CHECKING:
-    import pandas as pd
     import xarray as xr
 
     from isphflume.results import ResultRow
-    from isphflume.theory.solitary import SolitaryWave
-    from isphflume.theory.wavemaker import PaddleMotion
-
-__all__ = [
-    "Run",
-    "RunFailed",
-    "RunFolderMissing",
-    "SolitaryTheory",
-    "Sweep",
-    "load",
-    "make_case",
-    "run",
-    "solitary_theory",
-    "sweep",
-]
-
-Overrides = Mapping[str, Any] | Sequence[str] | None
 
 
 class RunFailed(RuntimeError):
@@ -70,152 +35,6 @@ class RunFailed(RuntimeError):
 
 class RunFolderMissing(FileNotFoundError):
     """The folder is not a run folder (no ``case.toml`` or ``summary.json``)."""
-
-
-# ----------------------------------------------------------------------------- cases
-
-
-def _override_strings(overrides: Overrides) -> list[str]:
-    """``{"time.end": 5}`` or ``["time.end=5"]`` -> ``["time.end=5"]`` (TOML values)."""
-    if overrides is None:
-        return []
-    if isinstance(overrides, str):
-        raise CaseError(f"set={overrides!r}: give a mapping {{'key.path': value}} or a list")
-    if isinstance(overrides, Mapping):
-        out = []
-        for key, value in overrides.items():
-            if isinstance(value, tuple):
-                value = list(value)
-            if isinstance(value, np.generic):
-                value = value.item()
-            try:
-                out.append(f"{key}={_toml_value(value)}")
-            except TypeError:
-                raise CaseError(f"set: {key} = {value!r} is not a TOML value") from None
-        return out
-    return [str(item) for item in overrides]
-
-
-def make_case(case: str | Path | Case, set: Overrides = None) -> Case:  # noqa: A002
-    """A validated :class:`~isphflume.config.Case` from a built-in name (``"solitary"``,
-    ``"dambreak"``, ``"hydrostatic"``), a ``.toml`` path or a ``Case``, with overrides.
-
-    ``set``: ``{"wave.epsilon": 0.4, "time.end": 5.0}`` or ``["wave.epsilon=0.4"]`` (the
-    command line's ``--set``).  Raises :class:`~isphflume.config.CaseError` (one line:
-    the key, the value and what is allowed).
-    """
-    sets = _override_strings(set)
-    if isinstance(case, Case):
-        if not sets:
-            return case
-        import tomllib
-
-        from isphflume.config import apply_overrides
-
-        return validate(apply_overrides(tomllib.loads(to_toml(case)), sets))
-    return load_case(case, sets)
-
-
-# ----------------------------------------------------------------------------- theory
-
-
-@dataclass(frozen=True)
-class SolitaryTheory:
-    """A target solitary wave and the piston paddle that makes it (SI units).
-
-    ``celerity`` C (m/s), ``froude`` C / sqrt(g h), ``alpha`` (eq. 22), ``height`` H (m),
-    ``decay_coefficient`` 2 alpha and ``decay_coefficient_stokes`` beta h (eq. 25);
-    ``froude_exact`` and ``celerity_exact``: the exact (fully nonlinear) wave's, NaN
-    outside eps = 0.1-0.7; ``stroke`` (m), ``duration`` (s) and ``paddle_velocity_max``
-    (m/s) of Goring's paddle.  ``wave`` (:class:`~isphflume.theory.solitary.SolitaryWave`:
-    eta, u, w at any x, z, t) and ``paddle`` (:class:`~isphflume.theory.wavemaker.PaddleMotion`)
-    carry the fields.
-    """
-
-    depth: float
-    epsilon: float
-    order: int
-    gravity: float
-    start_fraction: float
-    height: float
-    celerity: float
-    froude: float
-    alpha: float
-    decay_coefficient: float
-    decay_coefficient_stokes: float
-    froude_exact: float
-    celerity_exact: float
-    stroke: float
-    duration: float
-    paddle_velocity_max: float
-    wave: SolitaryWave = field(repr=False, compare=False)
-    paddle: PaddleMotion = field(repr=False, compare=False)
-
-    def eta(self, x: Any, t: Any = 0.0) -> np.ndarray:
-        """Free-surface elevation (m) of the generated wave at ``x`` (m from the paddle's
-        rest position) and time ``t`` (s from the paddle's start), as in a flume run."""
-        return self.wave.eta(x, t, x0=self.paddle.x0)
-
-    def crest_position(self, t: Any) -> np.ndarray:
-        """Crest x (m, from the paddle's rest position) of the generated wave at ``t`` (s)."""
-        return self.paddle.crest_position(t)
-
-    def as_dict(self) -> dict[str, float]:
-        """The numbers (not ``wave`` and ``paddle``) as a plain dict."""
-        return {
-            k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("wave", "paddle")
-        }
-
-
-def solitary_theory(
-    depth: float,
-    epsilon: float,
-    order: int = 3,
-    gravity: float = 9.81,
-    start_fraction: float = 0.002,
-) -> SolitaryTheory:
-    """The solitary wave of height ``epsilon`` * ``depth`` (m) and its paddle motion.
-
-    ``order``: 3 (Grimshaw) or 1 (Boussinesq); ``gravity`` (m/s^2); ``start_fraction``:
-    the paddle starts and stops where eta = this fraction of H.  Also reachable as
-    ``isphflume.theory.solitary(depth=..., epsilon=...)``.  Raises ``ValueError`` for a
-    depth <= 0 or an epsilon outside (0, 0.78].
-    """
-    from isphflume.theory.solitary import SolitaryWave, exact_values
-    from isphflume.theory.wavemaker import paddle_motion
-
-    if not (depth > 0 and math.isfinite(depth)):
-        raise ValueError(f"depth = {depth!r} m: must be a finite number > 0")
-    if not (0 < epsilon <= 0.78):
-        raise ValueError(f"epsilon = {epsilon!r}: must lie in (0, 0.78]")
-    if order not in (1, 3):
-        raise ValueError(f"order = {order!r}: 1 or 3")
-    wave = SolitaryWave(depth=depth, epsilon=epsilon, order=order, g=gravity)
-    paddle = paddle_motion(wave, start_fraction=start_fraction)
-    froude_exact, _ = exact_values(epsilon)
-    return SolitaryTheory(
-        depth=float(depth),
-        epsilon=float(epsilon),
-        order=int(order),
-        gravity=float(gravity),
-        start_fraction=float(start_fraction),
-        height=wave.height,
-        celerity=wave.celerity,
-        froude=wave.froude,
-        alpha=wave.alpha,
-        decay_coefficient=wave.decay_coefficient,
-        decay_coefficient_stokes=wave.decay_coefficient_stokes,
-        froude_exact=froude_exact,
-        celerity_exact=froude_exact * math.sqrt(gravity * depth),
-        stroke=paddle.stroke,
-        duration=paddle.duration,
-        paddle_velocity_max=paddle.velocity_max,
-        wave=wave,
-        paddle=paddle,
-    )
-
-
-# ----------------------------------------------------------------------------- runs
 
 
 class Run:
@@ -509,81 +328,3 @@ def run(
         except SimulationError as err:
             raise RunFailed(f"run failed: {err}", folder) from None
     return Run(folder)
-
-
-# ----------------------------------------------------------------------------- sweeps
-
-
-class Sweep:
-    """A sweep folder: ``table`` (``sweep.csv`` as a pandas DataFrame, one row a run),
-    ``runs`` (name -> :class:`Run`, the runs that wrote a summary), ``figures``."""
-
-    def __init__(self, folder: str | Path) -> None:
-        self.folder = Path(folder)
-        if not (self.folder / "sweep.csv").is_file():
-            raise RunFolderMissing(f"'{self.folder}' is not a sweep folder: it has no sweep.csv")
-
-    def __repr__(self) -> str:
-        return f"Sweep('{self.folder}': {len(self.runs)} runs)"
-
-    @property
-    def table(self) -> pd.DataFrame:
-        """``sweep.csv``: the varied values, theory, flume and errors of every run."""
-        import pandas as pd
-
-        return pd.read_csv(self.folder / "sweep.csv")
-
-    @property
-    def runs(self) -> dict[str, Run]:
-        """The runs under ``runs/`` with a case and a summary, by name."""
-        root = self.folder / "runs"
-        out = {}
-        for sub in sorted(root.iterdir()) if root.is_dir() else []:
-            if (sub / "case.toml").is_file() and (sub / "summary.json").is_file():
-                out[sub.name] = Run(sub)
-        return out
-
-    @property
-    def figures(self) -> dict[str, Path]:
-        """The sweep's figures (fig12, fig13 for solitary sweeps) by name."""
-        root = self.folder / "figures"
-        return {p.stem: p for p in sorted(root.glob("*.png"))} if root.is_dir() else {}
-
-
-def sweep(
-    case: str | Path,
-    vary: Mapping[str, Sequence[Any] | str],
-    out: str | Path | None = None,
-    set: Overrides = None,  # noqa: A002
-    workers: int | None = None,
-    scheduler: str | None = None,
-    progress: bool = True,
-) -> Sweep:
-    """Run every combination of ``vary`` on Dask; return the :class:`Sweep`.
-
-    ``vary``: ``{"wave.epsilon": [0.1, 0.2, 0.3], "flume.depth": "0.2,0.3"}`` (a list, or
-    the command line's ``start:stop:step`` / ``v1,v2`` text); ``set``: overrides common to
-    every run; ``out``: the sweep folder (default ``runs/sweep-<name>-<date>-<time>``;
-    an existing one continues: finished runs are skipped); ``workers``: local processes
-    (default: one per core) or ``scheduler``: the address of a running Dask scheduler.
-    Raises :class:`~isphflume.sweep.SweepError` / :class:`~isphflume.config.CaseError`
-    for bad input, before anything runs.
-    """
-    from isphflume.sweep import SweepError, Vary, parse_vary, run_sweep
-
-    axes = []
-    for key, values in vary.items():
-        if isinstance(values, str):
-            axes.append(parse_vary(f"{key}={values}"))
-        else:
-            values = tuple(v.item() if isinstance(v, np.generic) else v for v in values)
-            if not values:
-                raise SweepError(f"vary {key}: no values")
-            axes.append(Vary(str(key), values))
-    sets = _override_strings(set)
-    if out is None:
-        name = make_case(case, sets).name
-        out = Path("runs") / f"sweep-{name}-{datetime.now():%Y%m%d-%H%M%S}"
-    result = run_sweep(str(case), sets, axes, out, workers=workers, scheduler=scheduler,
-                       progress=progress)  # fmt: skip
-    return Sweep(result.folder)
