@@ -63,7 +63,7 @@ import numpy as np
 
 from isphflume.geometry import hydrostatic_tank
 from isphflume.model import Flume, Physics
-from isphflume.sph.ppe import PressureSolver
+from isphflume.sph.pressure_solver import PressureSolver
 
 DX = 0.01
 LAYERS = 3
@@ -77,7 +77,16 @@ def kernel_clock():
     patched and restored (callers look them up at call time)."""
     import isphflume.model as model
     import isphflume.regions as regions
-    from isphflume.sph import consistent, fused, krylov, multigrid, neighbours, operators, ppe
+    from isphflume.sph import (
+        consistent,
+        fused,
+        krylov,
+        multigrid,
+        neighbours,
+        operators,
+        ppe,
+        pressure_solver,
+    )
 
     table = collections.defaultdict(lambda: [0.0, 0])
     patched = []
@@ -111,7 +120,7 @@ def kernel_clock():
         wrap(neighbours, name, f"neighbours.{name}")
     for name in ("_row_counts", "_fill"):
         wrap(ppe, name, f"ppe.{name}")
-    wrap(ppe.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
+    wrap(pressure_solver.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
     for name in ("bicgstab", "gmres", "cg", "residual", "dot", "matvec"):
         wrap(krylov, name, f"krylov.{name}")
     wrap(multigrid.VCycle, "apply", "multigrid.VCycle.apply")

@@ -195,7 +195,7 @@ def test_gmres_refuses_what_a_matvec_alone_cannot_do():
 def test_the_next_solve_starts_from_its_own_last_answer():
     """PressureSolver.x0_offset comes off the next first guess, once: given the offset
     that makes the first guess the solution, the solve takes no iteration."""
-    from isphflume.sph.ppe import PressureSolver
+    from isphflume.sph.pressure_solver import PressureSolver
 
     csr, a, b = _system()
     exact = np.linalg.solve(a.toarray(), b)

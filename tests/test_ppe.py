@@ -1,4 +1,4 @@
-"""The PPE (eq. 19) assembled by ``ppe.assemble`` and solved by ``PressureSolver``.
+"""The PPE (eq. 19) assembled by ``ppe.assemble`` and solved by ``pressure_solver.PressureSolver``.
 
 Manufactured problem: a square lattice patch of fluid particles whose outer ring is
 Dirichlet (p = 0).  Take p_exact = P sin(pi x/L) sin(pi z/L) with the ring values set to
@@ -17,7 +17,8 @@ import scipy.sparse as sp
 from isphflume.particles import FLUID
 from isphflume.sph import operators as op
 from isphflume.sph.neighbours import find_neighbours
-from isphflume.sph.ppe import PPESolveError, PressureSolver, assemble
+from isphflume.sph.ppe import assemble
+from isphflume.sph.pressure_solver import PPESolveError, PressureSolver
 
 DX = 0.01
 P = 1.0e3  # Pa

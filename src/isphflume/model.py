@@ -72,7 +72,8 @@ from .sph.eq15 import eq15_gradient
 from .sph.exact_pairs import ExactPairs
 from .sph.kernel import lattice_stiffness, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
-from .sph.ppe import PressureSolver, assemble, assembled_diagonal_inverse
+from .sph.ppe import assemble, assembled_diagonal_inverse
+from .sph.pressure_solver import PressureSolver
 from .sph.timestep import max_speed, time_step
 
 

@@ -42,7 +42,7 @@ from .model import Flume, Physics
 from .output import netcdf as _netcdf
 from .output.files import write_json_atomic
 from .restart import code_id, restore_run, resumable, run_state
-from .sph.ppe import PPESolveError, PressureSolver
+from .sph.pressure_solver import PPESolveError, PressureSolver
 
 
 class SimulationError(RuntimeError):
