@@ -15,7 +15,7 @@ first AMG build included, as in a run).
 
 ``--kernels`` adds, for each row, where the time went below the stages: the wall time
 per step (ms, inclusive: a stage method includes the kernels it calls) and the calls a
-step of every Flume stage method, every public function of sph.operators,
+step of every Flume stage method, every public function of sph.operators, sph.walls,
 sph.consistent and sph.fused, the neighbour search's and the PPE assembly's numba
 passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
 microsecond a call: the row's own times are then a little higher.
@@ -86,6 +86,7 @@ def kernel_clock():
         operators,
         ppe,
         pressure_solver,
+        walls,
     )
 
     table = collections.defaultdict(lambda: [0.0, 0])
@@ -107,7 +108,7 @@ def kernel_clock():
         patched.append((owner, name, f))
         setattr(owner, name, timed)
 
-    for mod in (operators, consistent, fused):
+    for mod in (operators, walls, consistent, fused):
         for name in getattr(mod, "__all__", ()) or dir(mod):
             obj = getattr(mod, name, None)
             mine = getattr(obj, "__module__", None) == mod.__name__

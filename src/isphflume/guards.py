@@ -14,16 +14,16 @@ import numpy as np
 from .particles import WALL
 from .regions import Regions
 from .shifting import SHIFT_COUNTED
-from .sph import operators as op
+from .sph import walls as wl
 
 
 def keep_off_walls(flume, nb, reg: Regions) -> int:
     """The wall guard's put-back: no fluid particle beyond a wall line, dx/2 from its wall
-    particle (sph.operators.keep_off_walls); returns how many it moved more than
+    particle (sph.walls.keep_off_walls); returns how many it moved more than
     SHIFT_COUNTED dx."""
     pa, ph = flume.particles, flume.physics
     # over the fluid with a wall neighbour: the others have no wall to keep off
-    return op.keep_off_walls(
+    return wl.keep_off_walls(
         nb.ptr, nb.idx, pa.x, pa.z, pa.u, pa.w, flume.normal_x, flume.normal_z,
         pa.kind, WALL, flume._by_walls(reg), 0.5 * ph.dx, SHIFT_COUNTED * ph.dx,
     )  # fmt: skip

@@ -17,6 +17,7 @@ import numpy as np
 
 from .particles import FLUID, WALL
 from .sph import operators as op
+from .sph import walls as wl
 from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d
 
@@ -79,7 +80,7 @@ def classify(flume, nb) -> Regions:
     pa, ph = flume.particles, flume.physics
     fluid = flume.fluid
     # a wall particle with no fluid level with or above it is dry: p = 0
-    wet = op.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, WET_BELOW * ph.dx)
+    wet = wl.wet_walls(nb.ptr, nb.idx, nb.zij, pa.kind, WALL, FLUID, WET_BELOW * ph.dx)
     dry = (pa.kind == WALL) & ~wet
     wet &= pa.kind == WALL
     # div r, grad C (for the surface scan and for shifting) and the fluid neighbours

@@ -16,6 +16,7 @@ import numpy as np
 from .particles import WALL
 from .regions import Regions
 from .sph import operators as op
+from .sph import walls as wl
 
 #: fluid with div r below this is in the shifting's surface band (besides the surface
 #: particles and the fluid within a support of them)
@@ -147,7 +148,7 @@ def off_walls(flume, nb, sx, sz, reg: Regions | None = None, coeff=None):
     hold = np.zeros(0)
     if coeff is not None and ph.shift_wall_hold:
         hold = coeff * (flume._lattice_stiffness / ph.dx**2)
-    sx, sz, _, held = op.shift_off_walls(
+    sx, sz, _, held = wl.shift_off_walls(
         nb.ptr, nb.idx, pa.x, pa.z, sx, sz, flume.normal_x, flume.normal_z, pa.kind,
         WALL, flume._by_walls(reg), SHIFT_WALL_GAP * ph.dx, hold, SHIFT_CAP * ph.dx,
         SHIFT_COUNTED * ph.dx,
