@@ -15,9 +15,9 @@ first AMG build included, as in a run).
 
 ``--kernels`` adds, for each row, where the time went below the stages: the wall time
 per step (ms, inclusive: a stage method includes the kernels it calls) and the calls a
-step of every Flume stage method, every public function of sph.operators, sph.walls,
-sph.consistent and sph.fused, the neighbour search's and the PPE assembly's numba
-passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
+step of every Flume stage method, every public function of sph.operators, sph.surface,
+sph.walls, sph.consistent and sph.fused, the neighbour search's and the PPE assembly's
+numba passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
 microsecond a call: the row's own times are then a little higher.
 
 Besides the wall time a row gives the CPU time per particle-step (``cpu``: all threads
@@ -86,6 +86,7 @@ def kernel_clock():
         operators,
         ppe,
         pressure_solver,
+        surface,
         walls,
     )
 
@@ -108,7 +109,7 @@ def kernel_clock():
         patched.append((owner, name, f))
         setattr(owner, name, timed)
 
-    for mod in (operators, walls, consistent, fused):
+    for mod in (operators, surface, walls, consistent, fused):
         for name in getattr(mod, "__all__", ()) or dir(mod):
             obj = getattr(mod, name, None)
             mine = getattr(obj, "__module__", None) == mod.__name__

@@ -8,6 +8,7 @@ import pytest
 from isphflume.sph import consistent as cs
 from isphflume.sph import fused
 from isphflume.sph import operators as op
+from isphflume.sph import surface as sf
 from isphflume.sph.neighbours import find_neighbours
 
 DX = 0.01
@@ -62,7 +63,7 @@ def test_predict_sums_are_the_separate_passes(patch, det_fluid):
     _same(got.visc, op.viscous_acceleration(*pairs, u, w, link, NU, ETA2, fluid, skip))
     q = cs.laplacian_correction(*pairs, ETA2, fluid, fluid, *lf)
     _same(got.lap, cs.viscous_laplacian(*pairs, u, w, ETA2, fluid, *q))
-    near = fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, ~fluid) > 0)
+    near = fluid & (sf.fluid_neighbour_count(nb.ptr, nb.idx, ~fluid) > 0)
     np.testing.assert_array_equal(got.near, near)
     assert 0 < near.sum() < fluid.sum()
 

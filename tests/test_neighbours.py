@@ -151,7 +151,7 @@ def test_reused_buffers_give_the_fresh_search():
 def test_a_pair_stores_28_bytes_and_the_recomputed_kernel_is_the_operators():
     # idx (int32), xij, zij, fij: r^2 and W are recomputed from r_ij where needed, the
     # same way by the operators (kernel.w_of_r2) and by the wij property
-    from isphflume.sph import operators as op
+    from isphflume.sph import surface as sf
 
     rng = np.random.default_rng(3)
     x, z = rng.uniform(0, 2, 300), rng.uniform(0, 1, 300)
@@ -164,7 +164,7 @@ def test_a_pair_stores_28_bytes_and_the_recomputed_kernel_is_the_operators():
     np.testing.assert_array_equal(nb.rij2, nb.xij**2 + nb.zij**2)
     ones = np.ones(300)
     # a Shepard mean of x over every neighbour, by the kernel and by hand from nb.wij
-    mx, _, ok = op.shepard_average(nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, x, ones, active, active)
+    mx, _, ok = sf.shepard_average(nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, x, ones, active, active)
     i = np.repeat(np.arange(300), np.diff(nb.ptr))
     num = np.bincount(i, nb.wij * x[nb.idx], minlength=300)
     den = np.bincount(i, nb.wij, minlength=300)

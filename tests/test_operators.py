@@ -1,4 +1,6 @@
-"""SPH operators (section 3) on a uniform lattice patch, against fields with known answers.
+"""SPH operators (section 3) on a uniform lattice patch, against fields with known answers;
+with them the Shepard mean, the surface depth and the classification's one pass
+(sph.surface).
 
 "Interior" means particles at least 2h from every edge of the patch (full supports).
 Lattice tolerances come from the kernel's lattice moment (tests/test_kernel.py): at
@@ -12,6 +14,7 @@ import numpy as np
 import pytest
 
 from isphflume.sph import operators as op
+from isphflume.sph import surface as sf
 from isphflume.sph.neighbours import find_neighbours
 
 DX = 0.01
@@ -235,19 +238,19 @@ def test_shepard_average_of_the_rows_below_the_surface(half):
     below = ~np.isclose(half.z, half.z.max())
     const = np.full(half.n, 7.0)
     lin_x = A_X * half.x
-    ox, oz, ok = op.shepard_average(
+    ox, oz, ok = sf.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, const, lin_x, below, half.top
     )
     assert ok[half.top].all() and not ok[~half.top].any()
     assert np.allclose(ox[half.top], 7.0, rtol=1e-12)
     assert np.allclose(oz[half.top], lin_x[half.top], rtol=1e-12)
-    _, oz, _ = op.shepard_average(
+    _, oz, _ = sf.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, const, half.z, below, half.top
     )
     depth = half.z[half.top] - oz[half.top]
     assert np.all(depth > DX) and np.all(depth < 2 * DX)  # rows 1 and 2 below, row 1 weighted
     # no source neighbour: not ok, zeros
-    ox, _, ok = op.shepard_average(
+    ox, _, ok = sf.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, const, const, np.zeros(half.n, bool), half.top
     )
     assert not ok.any() and not ox.any()
@@ -259,16 +262,16 @@ def test_surface_depth_is_the_shepard_mean_depth_of_the_rows_below(half):
     nb = half.nb
     below = ~np.isclose(half.z, half.z.max())
     up = np.ones(half.n)
-    ell = op.surface_depth(
+    ell = sf.surface_depth(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, half.x, half.z, 0 * up, up, below, half.top
     )
-    _, mean_z, _ = op.shepard_average(
+    _, mean_z, _ = sf.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, up, half.z, below, half.top
     )
     assert np.allclose(ell[half.top], half.z[half.top] - mean_z[half.top], rtol=1e-12)
     assert not ell[~half.top].any()
     # a normal pointing sideways sees the rows below neither above nor below: depth 0
-    ell = op.surface_depth(
+    ell = sf.surface_depth(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, half.x, half.z, up, 0 * up, below, half.top
     )
     assert np.allclose(ell[half.top], 0.0, atol=1e-12 * DX)
@@ -283,8 +286,8 @@ def test_support_sums_are_the_three_operators_bit_for_bit():
     vol = np.full(n, 0.05**2)
     nb = find_neighbours(x, z, active, 0.05)
     args = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol)
-    div_r, gcx, gcz, count = op.support_sums(*args, active, fluid, np.ones(fluid.size, bool))
+    div_r, gcx, gcz, count = sf.support_sums(*args, active, fluid, np.ones(fluid.size, bool))
     assert np.array_equal(div_r, op.divergence_of_position(nb.ptr, nb.xij, nb.zij, nb.fij, vol, active, nb.idx))  # fmt: skip
-    gx, gz = op.concentration_gradient(*args, fluid)
+    gx, gz = sf.concentration_gradient(*args, fluid)
     assert np.array_equal(gcx, gx) and np.array_equal(gcz, gz)
-    assert np.array_equal(count, op.fluid_neighbour_count(nb.ptr, nb.idx, fluid))
+    assert np.array_equal(count, sf.fluid_neighbour_count(nb.ptr, nb.idx, fluid))

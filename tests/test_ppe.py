@@ -16,6 +16,7 @@ import scipy.sparse as sp
 
 from isphflume.particles import FLUID
 from isphflume.sph import operators as op
+from isphflume.sph import surface as sf
 from isphflume.sph.neighbours import find_neighbours
 from isphflume.sph.ppe import assemble
 from isphflume.sph.pressure_solver import PPESolveError, PressureSolver
@@ -172,7 +173,7 @@ def test_extrapolated_surface_row_is_exact_for_a_hydrostatic_field():
     nb = find_neighbours(x, z, np.ones(m, bool), h)
     vol = np.full(m, DX * DX)
     up = np.ones(m)
-    ell = op.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, x, z, 0 * up, up, ~top, top)
+    ell = sf.surface_depth(nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, x, z, 0 * up, up, ~top, top)
     assert np.all(ell[top] > 0)
     zeros = np.zeros(m)
     a, b = assemble(

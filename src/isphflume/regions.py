@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .particles import FLUID, WALL
-from .sph import operators as op
+from .sph import surface as sf
 from .sph import walls as wl
 from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d
@@ -92,7 +92,7 @@ def classify(flume, nb) -> Regions:
         fills[flume.dummy] = ~dry[flume.dummy_wall]  # a dry wall's dummies with it
     else:
         fills = np.ones(pa.n, dtype=bool)
-    pa.div_r, gcx, gcz, n_fluid = op.support_sums(
+    pa.div_r, gcx, gcz, n_fluid = sf.support_sums(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, flume.active, fluid, fills
     )
     grad_c = (gcx, gcz)
@@ -101,7 +101,7 @@ def classify(flume, nb) -> Regions:
         # fluid on a bed (an upward-facing wet wall within its support): scanned
         # whatever its div r (freesurface.free_surface)
         bed = wet & (flume.normal_z > 0.5)
-        on_bed = fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, bed) > 0)
+        on_bed = fluid & (sf.fluid_neighbour_count(nb.ptr, nb.idx, bed) > 0)
     surface = free_surface(
         pa.div_r, fluid, ph.free_surface_threshold, nb, flume.vol,
         ph.free_surface_scan, grad_c, ph.free_surface_direct, on_bed, wet,
@@ -110,7 +110,7 @@ def classify(flume, nb) -> Regions:
     # one particle deep) is carried by the wall's pressure, so its wet wall neighbours
     # count with its fluid ones (sph.shoreline; without, the wedge fell freely onto
     # the beach: 1.3 m/s within 1 s at dx = 0.02 on a 0.15 slope)
-    carried = op.fluid_neighbour_count(nb.ptr, nb.idx, fluid | wet) if ph.shoreline else n_fluid
+    carried = sf.fluid_neighbour_count(nb.ptr, nb.idx, fluid | wet) if ph.shoreline else n_fluid
     splash = fluid & (carried < SPLASH_NEIGHBOURS)
     surface |= splash
     surface |= dry
@@ -120,7 +120,7 @@ def classify(flume, nb) -> Regions:
     # the surface's outward normal n = -grad C/|grad C| on free-surface fluid, from the
     # fluid and the wet boundary only: a dry wall above the water line (and its
     # dummies) would tilt n away from the wall at a corner
-    gcx, gcz = op.concentration_gradient_over(
+    gcx, gcz = sf.concentration_gradient_over(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, top, ~dry
     )
     gnorm = np.hypot(gcx, gcz)
@@ -132,16 +132,16 @@ def classify(flume, nb) -> Regions:
     shore = np.zeros(pa.n, dtype=bool)
     if ph.shoreline:
         bed = (pa.kind == WALL) & (flume.normal_z > 0.5)
-        shore = fluid & (op.fluid_neighbour_count(nb.ptr, nb.idx, bed) > 0)
+        shore = fluid & (sf.fluid_neighbour_count(nb.ptr, nb.idx, bed) > 0)
         # there the kernel sum is cut by the bed and by the water's end, and grad C's
         # normal leans (by up to 0.4 over still water): there the normal is the
         # surface particles' line's
         if (shore & has_normal).any():
-            n_x, n_z = op.surface_line_normal(
+            n_x, n_z = sf.surface_line_normal(
                 nb.ptr, nb.idx, nb.wij, alpha_d(ph.h), pa.x, pa.z, n_x, n_z, top,
                 shore & has_normal,
             )  # fmt: skip
-    near = fluid & ~surface & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) > 0)
+    near = fluid & ~surface & (sf.fluid_neighbour_count(nb.ptr, nb.idx, surface) > 0)
     dirichlet = surface  # rows with a known pressure: 0
     depth = np.zeros(pa.n)
     from_walls = np.zeros(pa.n, dtype=bool)
@@ -152,7 +152,7 @@ def classify(flume, nb) -> Regions:
         # interior fluid below it to 0 on the surface (sph.ppe). A splash, or a surface
         # particle with no interior fluid below it, keeps p = 0
         held = top & ~splash
-        ell = op.surface_depth(
+        ell = sf.surface_depth(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, pa.x, pa.z, n_x, n_z, fluid & ~surface,
             held,
         )  # fmt: skip
@@ -162,7 +162,7 @@ def classify(flume, nb) -> Regions:
             # wet walls below carry it: extrapolate from them and the interior fluid
             # (their Neumann rows extrapolate theirs from it), not p = 0 on its centre
             wedge = held & ~extrapolated
-            ell_w = op.surface_depth(
+            ell_w = sf.surface_depth(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, pa.x, pa.z, n_x, n_z,
                 (fluid & ~surface) | wet, wedge,
             )  # fmt: skip

@@ -16,6 +16,7 @@ import numpy as np
 from .particles import WALL
 from .regions import Regions
 from .sph import operators as op
+from .sph import surface as sf
 from .sph import walls as wl
 
 #: fluid with div r below this is in the shifting's surface band (besides the surface
@@ -81,7 +82,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     pa, ph = flume.particles, flume.physics
     coeff, cap = diffusion(flume, dt), SHIFT_CAP * ph.dx
     band = reg.surface | (pa.div_r < SHIFT_BAND_DIV_R) | reg.near
-    sx, sz = op.shifting_displacement(reg.grad_c[0], reg.grad_c[1], flume.fluid, band, coeff, cap)
+    sx, sz = sf.shifting_displacement(reg.grad_c[0], reg.grad_c[1], flume.fluid, band, coeff, cap)
     if not flume.consistent:
         return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
     # the wall hold acts within the band only: beyond it grad C sees a full support,
@@ -91,7 +92,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     if not ph.surface_shift:
         return flume._off_walls(nb, sx, sz, reg, hold)
     band &= flume.fluid
-    mx, mz, _ = op.shepard_average(
+    mx, mz, _ = sf.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
     )
     mx = mx + reg.n_x  # a surface particle's own normal counts as well
@@ -100,7 +101,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     ok = band & (norm > 0)
     norm = np.where(ok, norm, 1.0)
     mx, mz = mx / norm, mz / norm
-    bcx, bcz = op.concentration_gradient_over(
+    bcx, bcz = sf.concentration_gradient_over(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, band, ~reg.dry
     )
     dcn = bcx * mx + bcz * mz

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..sph import operators as op
+from ..sph import surface as sf
 from ..sph.kernel import alpha_d, lattice_sum
 from ..sph.neighbours import find_neighbours
 
@@ -38,7 +39,7 @@ def budget(flume) -> dict[str, float]:
         csum = op.kernel_sum(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, flume.vol, flume.active, alpha_d(ph.h)
         )
-        full = f & ~surface & (op.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0)
+        full = f & ~surface & (sf.fluid_neighbour_count(nb.ptr, nb.idx, surface) == 0)
         rest = lattice_sum(ph.h / ph.dx)
         ratio = np.where(full, rest / np.where(full, csum, 1.0), 1.0)
         volume = float(np.sum(ratio[f])) * ph.dx**2

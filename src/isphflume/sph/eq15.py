@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import operators as op
+from . import surface as sf
 
 
 def eq15_gradient(ph, nb, vol, fluid, z, reg, p, pd):
@@ -31,7 +32,7 @@ def eq15_gradient(ph, nb, vol, fluid, z, reg, p, pd):
     rho = ph.density
     p_ref = np.zeros(p.size)
     if ph.free_surface_pressure == "extrapolated":
-        p_ref, _, has = op.shepard_average(
+        p_ref, _, has = sf.shepard_average(
             nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, p, p, reg.top, fluid
         )
         p_ref[~has] = 0.0

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .operators import concentration_gradient
+from .surface import concentration_gradient
 
 COS_CONE = np.sqrt(0.5)  # cos 45 degrees
 
@@ -77,7 +77,7 @@ def free_surface(
     ``direct``: a fluid particle with div r below it is free surface whatever the scan
     says (0: the scan alone decides among the candidates).
 
-    ``grad_c``: grad C from :func:`.operators.concentration_gradient`, if the caller has
+    ``grad_c``: grad C from :func:`.surface.concentration_gradient`, if the caller has
     it already (the step computes it once for this and for shifting).
 
     ``shore`` (with ``wet``, the wet walls; sph.shoreline): fluid particles on a bed,

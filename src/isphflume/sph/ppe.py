@@ -236,7 +236,7 @@ def assemble(
              Dirichlet but p = 0 extrapolated to the surface delta (m, a number or one
              per particle) beyond it from its
              interior fluid neighbours, whose Shepard mean lies ell (m) below it
-             (:func:`~isphflume.sph.operators.surface_depth`); 0 elsewhere
+             (:func:`~isphflume.sph.surface.surface_depth`); 0 elsewhere
     velocity_gradient, wall_gap : (du/dx, du/dz, dw/dx, dw/dz) per particle at t^n (1/s)
              and how far (m) the wall particles sit behind the wall line: with them a
              wall row removes the flow through the wall line, each fluid neighbour's
