@@ -15,9 +15,9 @@ first AMG build included, as in a run).
 
 ``--kernels`` adds, for each row, where the time went below the stages: the wall time
 per step (ms, inclusive: a stage method includes the kernels it calls) and the calls a
-step of every Flume stage method, every public function of sph.operators,
-sph.consistent and sph.fused, the neighbour search's and the PPE assembly's numba
-passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
+step of every Flume stage method, every public function of sph.operators, sph.surface,
+sph.walls, sph.consistent and sph.fused, the neighbour search's and the PPE assembly's
+numba passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
 microsecond a call: the row's own times are then a little higher.
 
 Besides the wall time a row gives the CPU time per particle-step (``cpu``: all threads
@@ -63,7 +63,7 @@ import numpy as np
 
 from isphflume.geometry import hydrostatic_tank
 from isphflume.model import Flume, Physics
-from isphflume.sph.ppe import PressureSolver
+from isphflume.sph.pressure_solver import PressureSolver
 
 DX = 0.01
 LAYERS = 3
@@ -77,7 +77,18 @@ def kernel_clock():
     patched and restored (callers look them up at call time)."""
     import isphflume.model as model
     import isphflume.regions as regions
-    from isphflume.sph import consistent, fused, krylov, multigrid, neighbours, operators, ppe
+    from isphflume.sph import (
+        consistent,
+        fused,
+        krylov,
+        multigrid,
+        neighbours,
+        operators,
+        ppe,
+        pressure_solver,
+        surface,
+        walls,
+    )
 
     table = collections.defaultdict(lambda: [0.0, 0])
     patched = []
@@ -98,7 +109,7 @@ def kernel_clock():
         patched.append((owner, name, f))
         setattr(owner, name, timed)
 
-    for mod in (operators, consistent, fused):
+    for mod in (operators, surface, walls, consistent, fused):
         for name in getattr(mod, "__all__", ()) or dir(mod):
             obj = getattr(mod, name, None)
             mine = getattr(obj, "__module__", None) == mod.__name__
@@ -111,7 +122,7 @@ def kernel_clock():
         wrap(neighbours, name, f"neighbours.{name}")
     for name in ("_row_counts", "_fill"):
         wrap(ppe, name, f"ppe.{name}")
-    wrap(ppe.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
+    wrap(pressure_solver.PressureSolver, "_amg", "PressureSolver._amg (AMG build)")
     for name in ("bicgstab", "gmres", "cg", "residual", "dot", "matvec"):
         wrap(krylov, name, f"krylov.{name}")
     wrap(multigrid.VCycle, "apply", "multigrid.VCycle.apply")

@@ -16,6 +16,8 @@ import numpy as np
 from .particles import WALL
 from .regions import Regions
 from .sph import operators as op
+from .sph import surface as sf
+from .sph import walls as wl
 
 #: fluid with div r below this is in the shifting's surface band (besides the surface
 #: particles and the fluid within a support of them)
@@ -80,7 +82,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     pa, ph = flume.particles, flume.physics
     coeff, cap = diffusion(flume, dt), SHIFT_CAP * ph.dx
     band = reg.surface | (pa.div_r < SHIFT_BAND_DIV_R) | reg.near
-    sx, sz = op.shifting_displacement(reg.grad_c[0], reg.grad_c[1], flume.fluid, band, coeff, cap)
+    sx, sz = sf.shifting_displacement(reg.grad_c[0], reg.grad_c[1], flume.fluid, band, coeff, cap)
     if not flume.consistent:
         return sx, sz  # the paper's and eq. 15's presets: the last stops' shift
     # the wall hold acts within the band only: beyond it grad C sees a full support,
@@ -90,7 +92,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     if not ph.surface_shift:
         return flume._off_walls(nb, sx, sz, reg, hold)
     band &= flume.fluid
-    mx, mz, _ = op.shepard_average(
+    mx, mz, _ = sf.shepard_average(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.h, reg.n_x, reg.n_z, reg.has_normal, band
     )
     mx = mx + reg.n_x  # a surface particle's own normal counts as well
@@ -99,7 +101,7 @@ def shift(flume, nb, reg: Regions, dt: float):
     ok = band & (norm > 0)
     norm = np.where(ok, norm, 1.0)
     mx, mz = mx / norm, mz / norm
-    bcx, bcz = op.concentration_gradient_over(
+    bcx, bcz = sf.concentration_gradient_over(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, band, ~reg.dry
     )
     dcn = bcx * mx + bcz * mz
@@ -147,7 +149,7 @@ def off_walls(flume, nb, sx, sz, reg: Regions | None = None, coeff=None):
     hold = np.zeros(0)
     if coeff is not None and ph.shift_wall_hold:
         hold = coeff * (flume._lattice_stiffness / ph.dx**2)
-    sx, sz, _, held = op.shift_off_walls(
+    sx, sz, _, held = wl.shift_off_walls(
         nb.ptr, nb.idx, pa.x, pa.z, sx, sz, flume.normal_x, flume.normal_z, pa.kind,
         WALL, flume._by_walls(reg), SHIFT_WALL_GAP * ph.dx, hold, SHIFT_CAP * ph.dx,
         SHIFT_COUNTED * ph.dx,
