@@ -17,7 +17,7 @@ import pytest
 from isphflume import regions
 from isphflume.geometry import hydrostatic_tank
 from isphflume.model import Flume, Physics
-from isphflume.settings import SHIFTING_A
+from isphflume.settings_sph import SHIFTING_A
 from isphflume.shifting import SHIFT_CAP, diffusion
 from isphflume.sph.kernel import lattice_stiffness
 from isphflume.sph.neighbours import find_neighbours

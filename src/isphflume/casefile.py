@@ -43,7 +43,8 @@ from isphflume.config import (
     case_model,
     load_case,
 )
-from isphflume.settings import SCHEME_SECTIONS, SCHEMES
+from isphflume.settings import SCHEME_SECTIONS
+from isphflume.settings_sph import SCHEMES
 
 __all__ = [
     "COMMON_SECTIONS",

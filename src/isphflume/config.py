@@ -34,18 +34,20 @@ from pydantic import (
 
 # the common sections, importable from here as before
 from .settings import (  # noqa: F401
-    DENSITY_CORRECTION,
-    PARTICLE_VISCOSITY,
     SCHEME_SECTIONS,
-    SCHEMES,
-    SHIFTING_A,
-    SPH,
     Fluid,
     Output,
     Resolution,
     Section,
     Solver,
     Time,
+)
+from .settings_sph import (  # noqa: F401
+    DENSITY_CORRECTION,
+    PARTICLE_VISCOSITY,
+    SCHEMES,
+    SHIFTING_A,
+    SPH,
 )
 
 if TYPE_CHECKING:

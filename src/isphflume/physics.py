@@ -22,7 +22,7 @@ class Physics:
     h: float
     density: float = 1000.0
     viscosity: float = 1.0e-6  # the fluid's, m^2/s
-    # C of nu_p = C h sqrt(g h), see nu: 0 here, settings.PARTICLE_VISCOSITY in a case
+    # C of nu_p = C h sqrt(g h), see nu: 0 here, settings_sph.PARTICLE_VISCOSITY in a case
     particle_viscosity: float = 0.0
     particle_viscosity_walls: bool = False  # nu_p through eq. 18 at every pair (eq15)
     gravity: float = 9.81

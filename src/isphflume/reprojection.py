@@ -22,13 +22,13 @@ import numpy as np
 
 from . import ppe_source, shifting
 from .regions import Regions
-from .settings import exact_projection_lacks
+from .settings_sph import exact_projection_lacks
 from .sph import krylov
 
 
 def check(physics) -> None:
     """Refuse sph.projection = "exact" (``physics.projection``) where it cannot run
-    (:func:`isphflume.settings.exact_projection_lacks`, the case file's rule)."""
+    (:func:`isphflume.settings_sph.exact_projection_lacks`, the case file's rule)."""
     if exact_projection_lacks(physics):
         raise ValueError(
             "the exact projection needs the consistent gradient, the corrected"
