@@ -120,7 +120,7 @@ def test_a_wave_placed_before_a_beach_joins_the_beachs_lattice():
     pb, ps = beach.particles, still.particles
     fb, fs = pb.kind == FLUID, ps.kind == FLUID
     # beyond the wave's reach the water is the beach's own lattice, particle for particle
-    from isphflume.kinds.solitary import initial_crest, wave_of
+    from isphflume.kinds.solitary_wave import initial_crest, wave_of
 
     case = load_case("runup", sets)
     reach = initial_crest(case) + 4.0 * 0.2 / wave_of(case).alpha  # where its columns end

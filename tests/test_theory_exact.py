@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from isphflume.config import load_case
-from isphflume.kinds.solitary import paddle_of
+from isphflume.kinds.solitary_wave import paddle_of
 from isphflume.theory.exact import ExactSolitaryWave
 from isphflume.theory.solitary import EXACT_FROUDE, SolitaryWave
 from isphflume.theory.wavemaker import paddle_motion

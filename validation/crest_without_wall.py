@@ -39,7 +39,7 @@ import sys
 import numpy as np
 
 from isphflume import api
-from isphflume.kinds.solitary import wave_of
+from isphflume.kinds.solitary_wave import wave_of
 from isphflume.theory.solitary import exact_values
 
 WALL_MARGIN = 0.5  # m: issue 12's "until the crest is 0.5 m from the end wall"

@@ -49,7 +49,7 @@ class SolitaryProbe(Probe):
 
     def __init__(self, case: Case, flume: Flume) -> None:
         from .. import diagnostics as dg
-        from ..kinds.solitary import wave_of
+        from ..kinds.solitary_wave import wave_of
 
         self.dg = dg
         self.case, self.flume = case, flume
@@ -78,7 +78,7 @@ class SolitaryProbe(Probe):
         # prescribed initial flow: such stations are not read
         self._behind = set()
         if placed:
-            from ..kinds.solitary import initial_crest
+            from ..kinds.solitary_wave import initial_crest
 
             x0 = initial_crest(case)
             self._behind = {f"{xs:g}" for xs in case.measure.profile_stations if xs <= x0}

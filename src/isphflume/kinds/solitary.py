@@ -3,10 +3,11 @@
 Settings: ``[flume]`` (depth h, length and wall height in h), ``[wave]`` (eps = H/h, the
 order of Grimshaw's wave, where the paddle starts), ``[measure]`` (gauges, snapshot
 times, velocity-profile stations) and ``[bed]`` (flat, a bed profile or a plane beach:
-:mod:`isphflume.bathymetry`).  The paddle follows Goring's law for the target wave;
-the probe (:class:`~isphflume.diagnostics.solitary_probe.SolitaryProbe`) tracks the crest,
-the gauges and the paddle, and takes snapshots and profiles against theory.  Figures 5-11
-of the paper per run, 12 and 13 per sweep over eps; netCDF: ``gauges.nc`` and
+:mod:`isphflume.bathymetry`).  The paddle follows Goring's law for the target wave
+(:mod:`isphflume.kinds.solitary_wave`); the probe
+(:class:`~isphflume.diagnostics.solitary_probe.SolitaryProbe`) tracks the crest, the
+gauges and the paddle, and takes snapshots and profiles against theory.  Figures 5-11 of
+the paper per run, 12 and 13 per sweep over eps; netCDF: ``gauges.nc`` and
 ``crest.nc``; a snapshot's surface beside the target wave's.  Units: m, s, m/s.
 """
 
@@ -32,6 +33,14 @@ from .solitary_settings import (
     warn_if_exact_on_a_slope,
     warn_if_overtopped,
 )
+from .solitary_wave import (
+    EXACT_EPSILON_MAX,
+    initial_crest,
+    paddle_of,
+    target_of,
+    theory_numbers,
+    wave_of,
+)
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -39,38 +48,8 @@ if TYPE_CHECKING:
     from ..config import Case
     from ..model import Flume as FlumeModel
     from ..results import ResultRow
-    from ..theory.solitary import SolitaryWave
 
-__all__ = ["Flume", "Measure", "SOLITARY_COLUMNS", "Solitary", "Wave", "wave_of"]
-
-
-def wave_of(case: Case) -> SolitaryWave:
-    """The target solitary wave of a solitary case (theory.solitary)."""
-    from ..theory.solitary import SolitaryWave
-
-    return SolitaryWave(case.flume.depth, case.wave.epsilon, case.wave.order, case.fluid.gravity)
-
-
-#: the highest wave theory.exact is used for as a paddle's target (H/h)
-EXACT_EPSILON_MAX = 0.75
-
-
-def target_of(case: Case):
-    """The wave ``wave.paddle`` names: wave.order's theory (:func:`wave_of`) or the exact
-    wave (theory.exact.ExactSolitaryWave)."""
-    if case.wave.paddle == "exact":
-        from ..theory.exact import ExactSolitaryWave
-
-        return ExactSolitaryWave(case.flume.depth, case.wave.epsilon, case.fluid.gravity)
-    return wave_of(case)
-
-
-def initial_crest(case: Case) -> float:
-    """Where the crest of a placed wave (wave.generation = "initial") is at t = 0, m."""
-    if case.wave.initial_crest > 0:
-        return case.wave.initial_crest
-    h = case.flume.depth
-    return max(5.0 * h, 4.0 * h / wave_of(case).alpha)
+__all__ = ["Flume", "Measure", "SOLITARY_COLUMNS", "Solitary", "Wave"]
 
 
 def _wave_reach(case: Case) -> float:
@@ -85,30 +64,6 @@ def _carry(pa, target, x0: float) -> None:
     """Give every fluid particle the placed wave's velocity (m/s), crest at x0 (m)."""
     fluid = pa.kind == FLUID
     pa.u[fluid], pa.w[fluid] = target.velocity(pa.x[fluid], pa.z[fluid], 0.0, x0)
-
-
-def paddle_of(case: Case):
-    """Goring's paddle motion of a solitary case (theory.wavemaker.paddle_motion), driven
-    by the wave ``wave.paddle`` names: wave.order's theory or the exact wave; with
-    wave.generation = "initial", the still paddle of that wave placed at
-    :func:`initial_crest` (theory.wavemaker.placed_wave)."""
-    from ..theory.wavemaker import paddle_motion, placed_wave
-
-    target = target_of(case)
-    if case.wave.generation == "initial":
-        return placed_wave(target, initial_crest(case))
-    return paddle_motion(target, case.wave.start_fraction)
-
-
-def theory_numbers(case: Case, epsilon: float | None = None) -> dict[str, float]:
-    """Grimshaw's wave and Goring's paddle for ``case`` (at ``epsilon`` if given):
-    :func:`isphflume.theory.cli.summarise` with the case's depth, order and gravity."""
-    from ..theory.cli import summarise
-
-    eps = case.wave.epsilon if epsilon is None else epsilon
-    return summarise(
-        case.flume.depth, eps, case.wave.order, case.wave.start_fraction, case.fluid.gravity
-    )
 
 
 #: Columns of ``sweep.csv`` for a solitary-wave sweep, after ``name`` and the varied keys.
@@ -139,18 +94,6 @@ SOLITARY_COLUMNS = (
     "n_particles",
     "steps",
     "wall_seconds",
-)
-
-
-THEORY_KEYS = (
-    ("celerity", "celerity C", "m/s"),
-    ("froude", "Froude number F = C/sqrt(gh)", "-"),
-    ("alpha", "alpha", "-"),
-    ("height", "wave height H", "m"),
-    ("stroke", "paddle stroke", "m"),
-    ("paddle_velocity_max", "peak paddle velocity", "m/s"),
-    ("duration", "paddle motion duration", "s"),
-    ("decay_coefficient", "decay coefficient 2 alpha", "-"),
 )
 
 

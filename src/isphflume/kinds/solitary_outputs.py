@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..diagnostics.solitary_probe import DECAY_WINDOW
-from .solitary import THEORY_KEYS, paddle_of, wave_of
+from .solitary_wave import THEORY_KEYS, paddle_of, wave_of
 
 if TYPE_CHECKING:
     import xarray as xr

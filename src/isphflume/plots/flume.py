@@ -149,7 +149,7 @@ def field_figure(flume, values, label: str, path: Path, title: str) -> Path:
 
 def solitary_figures(case, flume, summary: dict[str, Any], folder: Path) -> list[Path]:
     """Figures 5-11 of the paper from a solitary run (see the module docstring)."""
-    from ..kinds.solitary import wave_of
+    from ..kinds.solitary_wave import wave_of
 
     wave, paddle = wave_of(case), flume.paddle
     h, H = case.flume.depth, wave.height
