@@ -1,6 +1,7 @@
 """sph.fused: the predict and source stages' sums in one pass each give the same bits as
-the functions they stand for (sph.consistent, sph.operators), on a disordered patch with
-a free surface, walls-like neighbours left out of a support, and degenerate corners."""
+the functions they stand for (sph.consistent, sph.operators, sph.surface), on a
+disordered patch with a free surface, walls-like neighbours left out of a support, and
+degenerate corners."""
 
 import numpy as np
 import pytest

@@ -1,20 +1,20 @@
 """Does the wave keep its height up to 0.5 m before the end wall, the wall aside?
 
-Issue 12 asks the crest to stay within 1.5 % of its height at formation until it is 0.5
-m from the end wall. Within about two half-widths (h/alpha) of the wall the crest is
+Issue 12 asks the crest to stay within 1.5 % of its height at formation until it is
+0.5 m from the end wall. Within about two half-widths (h/alpha) of the wall the crest is
 raised by its own reflection, which has begun while the crest is still that far out (the
 paper's wave at h = 0.2 m, eps = 0.3 has a half-width h/alpha of 0.49 m, with alpha
 Grimshaw's; at h = 0.3 m, eps = 0.4, 0.65 m). That rise is physics, not the scheme's
 error, and the wall flume's reading mixes the two. This script separates them: it runs
 the same case in a flume ``--extend`` metres longer (the same paddle, the same
 resolution, the same everything; by default four half-widths, at least 2 m, so that the
-crest is more than four half-widths from the new wall when it passes where the old one
-was), so that no reflection reaches the crest before it is where the wall was, and
-measures the crest from formation (summary.json's time_of_formation) to 0.5 m before the
-original wall's position: the largest departure from the height at formation and the
-slope of a straight line through the crest heights, in percent of H and percent of H a
-second, as ``isphflume run`` measures them in the wall flume
-(diagnostics.solitary_probe).
+crest is at least four half-widths from the new wall when it passes where the old one
+was) and measures the crest from formation (summary.json's time_of_formation) to 0.5 m
+before the original wall's position, beyond 5 h from the paddle, as the wall flume's
+``isphflume run`` measures it (diagnostics.solitary_probe): the largest departure from
+the height at formation and the slope of a straight line through the crest heights, in
+percent of H and percent of H a second. Its celerity is the run's, fitted over the
+longer flume's track.
 
 Usage::
 
@@ -24,10 +24,11 @@ Usage::
         --set wave.epsilon=0.4 --set resolution.dx=0.007894736842105263
 
 The run ends at (L + 2 h/alpha) / c + 1.5 s, L the original wall's distance from the
-paddle and c the exact celerity: the paddle's wave forms about a second behind a wave
-that left x = 0 at t = 0 (1.1-1.2 s for eps = 0.3-0.4), so its crest is then past
-L - 0.5 m. Everything else is the case's (``--set`` as in ``isphflume run``; the figures
-and VTK files are off).
+paddle and c the exact celerity (Grimshaw's outside the exact table's eps = 0.1-0.7): a
+wave that left x = 0 at t = 0 would then be two half-widths past L, and the paddle's wave
+forms 1.1-1.2 s behind it at eps = 0.3-0.4 and about 2 s behind it at eps = 0.1 (half
+the paddle's stroke time), so its crest is past L - 0.5 m. Everything else is the case's
+(``--set`` as in ``isphflume run``; the figures and VTK files are off).
 """
 
 from __future__ import annotations
@@ -39,17 +40,17 @@ import sys
 import numpy as np
 
 from isphflume import api
+from isphflume.diagnostics.solitary_probe import WALL_MARGIN  # 0.5 m, issue 12's
 from isphflume.kinds.solitary_wave import wave_of
 from isphflume.theory.solitary import exact_values
-
-WALL_MARGIN = 0.5  # m: issue 12's "until the crest is 0.5 m from the end wall"
 
 
 def crest_departure(crest: np.ndarray, formed: float, x_min: float, x_max: float) -> dict:
     """From rows (t s, x_crest m, height m): the crest from ``formed`` (s) while
-    x_min < x_crest <= x_max (m), until it first passes x_max. Returns t_start, t_end,
-    the height at formation (m), the largest |height / that - 1| (percent) and the fitted
-    slope (m/s), or {} if fewer than three rows qualify."""
+    x_min < x_crest <= x_max (m), until it first passes x_max. Returns t_start, t_end
+    (s), x_end (m, the last crest read), the height at formation (m), the largest
+    |height / that - 1| (percent) and the fitted slope (m/s), or {} if fewer than three
+    rows qualify."""
     t, xc, hc = crest[:, 0], crest[:, 1], crest[:, 2]
     run = (t >= formed) & (xc > x_min) & np.isfinite(hc)
     run &= np.cumsum(run & (xc > x_max)) == 0
@@ -66,6 +67,25 @@ def crest_departure(crest: np.ndarray, formed: float, x_min: float, x_max: float
     }
 
 
+def plan(case, extend: float | None = None) -> tuple[float, float, float]:
+    """(the original wall's x L, the metres added, the end time) for a solitary ``case``:
+    by default four half-widths h/alpha added, at least 2 m, and the run ending at
+    (L + 2 h/alpha) / c + 1.5 s, c the exact celerity (Grimshaw's where the exact table
+    has none). Raises ValueError for an extension that is not positive."""
+    if extend is not None and not extend > 0.0:
+        raise ValueError(f"--extend must be a positive length in metres, not {extend}")
+    depth, wave = case.flume.depth, wave_of(case)
+    length = case.flume.length_factor * depth
+    froude, _ = exact_values(case.wave.epsilon)
+    celerity = froude * np.sqrt(case.fluid.gravity * depth)
+    if not np.isfinite(celerity):
+        celerity = wave.celerity
+    half_width = depth / wave.alpha  # h / alpha, m
+    if extend is None:
+        extend = max(2.0, 4.0 * half_width)
+    return length, extend, (length + 2.0 * half_width) / celerity + 1.5
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("out", help="the run folder to write (must not exist or be empty)")
@@ -74,12 +94,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     case = api.make_case("solitary", args.set)
     depth, eps = case.flume.depth, case.wave.epsilon
-    length = case.flume.length_factor * depth  # the original wall's x, m
-    froude, _ = exact_values(eps)
-    celerity = froude * np.sqrt(case.fluid.gravity * depth)
-    half_width = depth / wave_of(case).alpha  # h / alpha, m
-    extend = args.extend if args.extend is not None else max(2.0, 4.0 * half_width)
-    end = (length + 2.0 * half_width) / celerity + 1.5
+    try:
+        length, extend, end = plan(case, args.extend)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     over = [
         *args.set,
         f"flume.length_factor={(length + extend) / depth}",

@@ -28,7 +28,8 @@ from .runs import Run, RunFailed, RunFolderMissing, load, run
 from .sweeps import Sweep, sweep
 from .theory import SolitaryTheory, solitary_theory
 
-# in the order docs/api.md shows them (its members_order: __all__): the old api.py's
+# in the order docs/api.md shows them (its members_order: __all__): the order they had
+# when the API was one module
 __all__ = [
     "RunFailed",
     "RunFolderMissing",

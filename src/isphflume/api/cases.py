@@ -15,7 +15,7 @@ from isphflume.config import Case, CaseError, _toml_value, load_case, to_toml, v
 Overrides = Mapping[str, Any] | Sequence[str] | None
 
 
-def _override_strings(overrides: Overrides) -> list[str]:
+def override_strings(overrides: Overrides) -> list[str]:
     """``{"time.end": 5}`` or ``["time.end=5"]`` -> ``["time.end=5"]`` (TOML values)."""
     if overrides is None:
         return []
@@ -44,7 +44,7 @@ def make_case(case: str | Path | Case, set: Overrides = None) -> Case:  # noqa: 
     command line's ``--set``).  Raises :class:`~isphflume.config.CaseError` (one line:
     the key, the value and what is allowed).
     """
-    sets = _override_strings(set)
+    sets = override_strings(set)
     if isinstance(case, Case):
         if not sets:
             return case

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .cases import Overrides, _override_strings, make_case
+from .cases import Overrides, make_case, override_strings
 from .runs import Run, RunFolderMissing
 
 if TYPE_CHECKING:
@@ -84,7 +84,7 @@ def sweep(
             if not values:
                 raise SweepError(f"vary {key}: no values")
             axes.append(Vary(str(key), values))
-    sets = _override_strings(set)
+    sets = override_strings(set)
     if out is None:
         name = make_case(case, sets).name
         out = Path("runs") / f"sweep-{name}-{datetime.now():%Y%m%d-%H%M%S}"

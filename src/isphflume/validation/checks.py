@@ -4,7 +4,7 @@ A :class:`Check` reads one number from a run's ``summary.json``, sets it beside 
 reference and passes when the error lies inside its band; a :class:`Study` is one run of
 a built-in case with its rows; :class:`CheckResult` and :class:`SuiteResult` are a row's
 and a suite's outcome.  Beside them, the two names a suite's runs and its record share: a
-study's run folder (:func:`_folder_name`) and the code's commit (:func:`_commit`).
+study's run folder (:func:`folder_name`) and the code's commit (:func:`commit_of_code`).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ class CheckResult:
 
 @dataclass
 class SuiteResult:
-    """What :func:`run_suite` did: its rows, level, folder, start time and wall seconds."""
+    """What :func:`.runner.run_suite` did: its rows, level, folder, start time and wall seconds."""
 
     level: str
     folder: Path
@@ -92,12 +92,12 @@ class SuiteResult:
         return bool(self.rows) and all(r.passed for r in self.rows)
 
 
-def _folder_name(study: str) -> str:
+def folder_name(study: str) -> str:
     """The run folder of a study, under the suite's folder."""
     return study.replace(" ", "_").replace(",", "").replace("=", "")
 
 
-def _commit() -> str:
+def commit_of_code() -> str:
     try:
         root = Path(__file__).resolve().parents[3]
         out = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],

@@ -8,7 +8,7 @@ import math
 import platform
 from typing import Any
 
-from .checks import SuiteResult, _commit, _folder_name
+from .checks import SuiteResult, commit_of_code, folder_name
 
 
 def as_dict(result: SuiteResult) -> dict[str, Any]:
@@ -22,7 +22,7 @@ def as_dict(result: SuiteResult) -> dict[str, Any]:
     for r in result.rows:
         rows.append({
             "study": r.study,
-            "folder": _folder_name(r.study),
+            "folder": folder_name(r.study),
             "quantity": r.check.quantity,
             "unit": r.check.unit,
             "measured": r.measured,
@@ -39,7 +39,7 @@ def as_dict(result: SuiteResult) -> dict[str, Any]:
     return {
         "level": result.level,
         "isphflume": __version__,
-        "commit": result.commit or _commit(),
+        "commit": result.commit or commit_of_code(),
         "started": result.started,
         "machine": f"{platform.node()} ({platform.machine()}, {os.cpu_count()} cores)",
         "python": platform.python_version(),
@@ -70,7 +70,7 @@ def markdown(result: SuiteResult) -> str:
     lines = [
         f"# isphflume validation ({result.level})",
         "",
-        f"isphflume {__version__}, commit {result.commit or _commit()}, {result.started};"
+        f"isphflume {__version__}, commit {result.commit or commit_of_code()}, {result.started};"
         f" {platform.node()} ({platform.machine()}, {os.cpu_count()} cores), Python"
         f" {platform.python_version()}; {result.wall_seconds:.0f} s in all.",
         "",

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from ..output.files import write_json_atomic
-from .checks import CheckResult, Study, SuiteResult, _commit, _folder_name
+from .checks import CheckResult, Study, SuiteResult, commit_of_code, folder_name
 from .render import as_dict, markdown
 
 
@@ -69,11 +69,11 @@ def run_suite(
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     result = SuiteResult(
-        level, folder, started=datetime.now().isoformat(timespec="seconds"), commit=_commit()
+        level, folder, started=datetime.now().isoformat(timespec="seconds"), commit=commit_of_code()
     )
     wall0 = _time.perf_counter()
     for study in studies:
-        sub = folder / _folder_name(study.name)
+        sub = folder / folder_name(study.name)
         if echo:
             echo(f"{study.name}: {study.case} {' '.join(study.sets)}")
         t0 = _time.perf_counter()
