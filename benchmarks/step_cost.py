@@ -24,7 +24,10 @@ Besides the wall time a row gives the CPU time per particle-step (``cpu``: all t
 together; with one thread the steadier number on a shared machine) and the memory per
 particle: ``B/p``, the growth of the process's peak resident set over its size before
 the row's flume was built (after the warm-up), divided by the particle count (sizes run from small to
-large, so each row's peak is its own).
+large, so each row's peak is its own).  ``faults`` is the minor page faults a step
+(memory the step touches for the first time: ``isphflume.memory`` keeps freed memory in
+the process because each cost tens of microseconds here; run with
+``ISPHFLUME_KEEP_FREED_MEMORY=0`` to see the step without it).
 
 Each size is a hydrostatic tank (geometry.hydrostatic_tank) two depths long, with walls
 two cells above the water and three dummy layers, its depth chosen so that the total
@@ -173,6 +176,12 @@ def tank_for(size: int):
     return hydrostatic_tank(2 * nd * DX, (nd + 2) * DX, nd * DX, DX, LAYERS)
 
 
+def _faults() -> int:
+    """The process's minor page faults so far (memory touched for the first time;
+    isphflume.memory says why they are counted)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+
 def _peak_rss() -> int:
     """The process's peak resident set so far, bytes (Linux reports kB)."""
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
@@ -236,12 +245,14 @@ def _timed(flume, dt, more, max_seconds: float, rss0: int | None = None, kernels
     sums = dict.fromkeys(STAGES, 0.0)
     iters = []
     wall = cpu = 0.0
+    faults = 0
     try:
         while more(row["steps"]):
-            t0, c0 = time.perf_counter(), time.process_time()
+            t0, c0, f0 = time.perf_counter(), time.process_time(), _faults()
             info = flume.step(dt())
             wall += time.perf_counter() - t0
             cpu += time.process_time() - c0
+            faults += _faults() - f0
             for k in STAGES:
                 sums[k] += info.timings.get(k, 0.0)
             iters.append(info.ppe_iterations)
@@ -257,6 +268,7 @@ def _timed(flume, dt, more, max_seconds: float, rss0: int | None = None, kernels
     row["us_per_particle_step"] = 1e6 * wall / n / particles.n
     row["cpu_us_per_particle_step"] = 1e6 * cpu / n / particles.n
     row["bytes_per_particle"] = max(_peak_rss() - rss0, 0) / particles.n
+    row["page_faults_per_step"] = faults / n
     row["ppe_iterations_mean"] = float(np.mean(iters)) if iters else float("nan")
     row["amg_builds"] = flume.solver.builds
     return row
@@ -305,7 +317,7 @@ def main(argv=None) -> None:
     print(f"warm-up: {time.perf_counter() - t0:.1f} s")
 
     head = ("particles", "neighb", "operat", "ppe_asm", "ppe_sol", "update", "total",
-            "us/p-step", "cpu", "B/p", "ppe_it", "amg_builds", "steps")  # fmt: skip
+            "us/p-step", "cpu", "B/p", "ppe_it", "amg_builds", "steps", "faults")  # fmt: skip
     rows = []
     kernels = [] if args.kernels else None
     if args.case is None:
@@ -326,7 +338,7 @@ def main(argv=None) -> None:
         vals += [f"{r['total_ms']:>10.2f}", f"{r['us_per_particle_step']:>10.2f}"]
         vals += [f"{r['cpu_us_per_particle_step']:>10.2f}", f"{r['bytes_per_particle']:>10.0f}"]
         vals += [f"{r['ppe_iterations_mean']:>10.2f}", f"{r['amg_builds']:>10d}"]
-        vals += [f"{r['steps']:>10d}"]
+        vals += [f"{r['steps']:>10d}", f"{r['page_faults_per_step']:>10.0f}"]
         print(" ".join(vals))
         if "error" in r:
             print(f"{'':>10} {r['error']}")

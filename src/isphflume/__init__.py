@@ -26,6 +26,12 @@ from typing import TYPE_CHECKING, Any
 for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     _os.environ.setdefault(_var, "1")
 
+# freed memory stays in the process for the next step (isphflume.memory: a page fault on
+# memory new to the process cost a 160 000-particle step 8 % on two threads)
+from isphflume.memory import keep_freed_memory as _keep_freed_memory  # noqa: E402
+
+_keep_freed_memory()
+
 __version__ = "0.1.0"
 
 __all__ = [
