@@ -53,7 +53,7 @@ def test_predict_sums_are_the_separate_passes(patch, det_fluid):
     pairs = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol)
     got = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, det_fluid,
                              include=include, det_lmat=cs.DET_MIN, grad=True, vlap=True,
-                             marked=~fluid)  # fmt: skip
+                             marked=~fluid, q=True)  # fmt: skip
     lf = cs.correction_matrix(*pairs, fluid, fluid, det_fluid)
     _same(got.lfluid, lf)
     assert 0 < lf[3].sum() < fluid.sum()
@@ -61,6 +61,14 @@ def test_predict_sums_are_the_separate_passes(patch, det_fluid):
     gwx, gwz = cs.corrected_gradient(*pairs, w, w, fluid, fluid, *lf)
     _same(got.grad_u, (gux, guz, gwx, gwz))
     _same(got.lmat, cs.correction_matrix(*pairs, fluid, include, cs.DET_MIN))
+    # the PPE's q over include with lmat: nu_p's c_ij shared on the fluid pairs, its own
+    # on the others (include has non-fluid neighbours here)
+    _same(got.q, cs.laplacian_correction(*pairs, ETA2, fluid, include, *got.lmat))
+    assert np.count_nonzero(got.q[0]) > 0.5 * fluid.sum()
+    # the same without nu_p's Laplacian, whose c_ij it shares
+    no_vlap = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, det_fluid,
+                                 include=include, det_lmat=cs.DET_MIN, q=True)  # fmt: skip
+    _same(no_vlap.q, got.q)
     _same(got.visc, op.viscous_acceleration(*pairs, u, w, link, NU, ETA2, fluid, skip))
     q = cs.laplacian_correction(*pairs, ETA2, fluid, fluid, *lf)
     _same(got.lap, cs.viscous_laplacian(*pairs, u, w, ETA2, fluid, *q))
@@ -72,7 +80,9 @@ def test_predict_sums_are_the_separate_passes(patch, det_fluid):
 def test_predict_sums_without_the_optional_parts(patch):
     nb, vol, u, w, link, fluid, skip, _ = patch
     got = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, 0.2)
-    assert got.lfluid is got.grad_u is got.lmat is got.lap is got.near is None
+    assert got.lfluid is got.grad_u is got.lmat is got.lap is got.near is got.q is None
+    with pytest.raises(ValueError, match="include"):
+        fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, 0.2, q=True)
     pairs = (nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol)
     _same(got.visc, op.viscous_acceleration(*pairs, u, w, link, NU, ETA2, fluid, skip))
     only_l = fused.predict_sums(nb, vol, u, w, link, fluid, skip, NU, ETA2, 0.2, lfluid=True)

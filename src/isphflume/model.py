@@ -255,19 +255,21 @@ class Flume:
         from the last pressure.  Returns p, the pressure each particle carries as a
         neighbour (a dummy's is its wall's plus its offset) and the solve's record."""
         pa, ph = self.particles, self.physics
-        include = lmat = None
+        include = lmat = q = None
         if self.consistent:
             # one neighbour set for the gradient and the Laplacian: fluid, wet walls and
             # their dummies (a dry wall's p = 0 is no extrapolation of the fluid's); the
-            # Laplacian's correction q_i (cs.laplacian_correction) from reg.lmat, of the
-            # source stage, in the assembly's pass
-            include, lmat = ~reg.dry, reg.lmat
+            # Laplacian's correction q_i (cs.laplacian_correction), from the predict
+            # stage's pass, or else from reg.lmat in the assembly's pass (the same bits)
+            include = ~reg.dry
+            q = reg.lap_q
+            lmat = reg.lmat if q is None else None
         grad, gap = self._wall_flow(nb, reg)
         a, rhs = assemble(
             nb, self.vol, pa.link, pa.kind, self.unknown, reg.dirichlet, ph.eta2, source,
             offset, accel, ph.density, ph.h, (self._u_n, self._w_n),
             (self.normal_x, self.normal_z), dt, reg.depth, self.surface_offset(), include,
-            velocity_gradient=grad, wall_gap=gap, lmat=lmat, walls=reg.walls, edge=reg.edge,
+            q=q, velocity_gradient=grad, wall_gap=gap, lmat=lmat, walls=reg.walls, edge=reg.edge,
         )  # fmt: skip
         clock.lap("ppe_assembly")
         p_act, info = self.solver.solve(

@@ -44,13 +44,14 @@ def predict(flume, nb, reg: Regions, dt: float):
     # gradient and the step-end divergence below); grad u^n over the fluid
     # (corrected: exact for a linear field), at the midpoint, for the walls' rows and
     # the step-end divergence (1/s); eq. 18's viscous acceleration; nu_p's consistent
-    # Laplacian; and the consistent gradient's correction matrices for the source
-    # stage (fluid, wet walls and their dummies)
+    # Laplacian; the consistent gradient's correction matrices for the source
+    # stage (fluid, wet walls and their dummies), and with them the PPE's Laplacian's
+    # correction q_i for the solve stage
     sums = fused.predict_sums(
         nb, flume.vol, pa.u, pa.w, pa.link, f, flume.skip_viscous, nu, ph.eta2,
         FLUID_DET_MIN, include=~reg.dry if flume.consistent else None, det_lmat=cs.DET_MIN,
         lfluid=want_lfluid, grad=ph.wall_flow == "wall" or end, vlap=fluid_nu,
-        marked=pa.kind == WALL,
+        marked=pa.kind == WALL, q=flume.consistent,
     )  # fmt: skip
     reg.by_walls = sums.near
     if want_lfluid:
@@ -59,6 +60,8 @@ def predict(flume, nb, reg: Regions, dt: float):
         reg.grad_u = sums.grad_u
     if sums.lmat is not None:
         reg.lmat = sums.lmat
+    if sums.q is not None:
+        reg.lap_q = sums.q
     ax, az = sums.visc
     if fluid_nu:
         lu, lw = sums.lap

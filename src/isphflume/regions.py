@@ -46,6 +46,9 @@ class Regions:
     grad_c    grad C over every neighbour (1/m), for the surface scan and shifting
     lmat      the consistent gradient's correction matrices (fluid, wet walls and their
               dummies), set by the predict stage (its pass over the pairs)
+    lap_q     the consistent Laplacian's first-order correction q_i over the same set
+              with lmat (1/m; consistent.laplacian_correction), set by the predict stage
+              for the solve stage's matrix
     lfluid    the same over the fluid alone (the corrected divergence, and the velocity
               gradient the walls' rows extrapolate with), set by the predict stage
     grad_u    (du/dx, du/dz, dw/dx, dw/dz) of u^n over the fluid with lfluid (1/s), set by
@@ -66,6 +69,7 @@ class Regions:
     depth: np.ndarray
     grad_c: tuple
     lmat: tuple | None = None
+    lap_q: tuple | None = None
     lfluid: tuple | None = None
     grad_u: tuple | None = None
     walls: np.ndarray | None = None

@@ -46,9 +46,9 @@ def _inverse(sxx, sxz, szz, det_min, lxx, lxz, lzz, ok, i):
 
 @njit(cache=True, parallel=True)
 def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include, nu, eta2,
-                  det_fluid, det_lmat, want_lfluid, want_grad, want_lmat, want_vlap, marked,
-                  fxx, fxz, fzz, fok, gux, guz, gwx, gwz, mxx, mxz, mzz, mok, ax, az, lu, lw,
-                  near):  # fmt: skip
+                  det_fluid, det_lmat, want_lfluid, want_grad, want_lmat, want_vlap, want_q,
+                  marked, fxx, fxz, fzz, fok, gux, guz, gwx, gwz, mxx, mxz, mzz, mok, ax, az,
+                  lu, lw, qx_out, qz_out, near):  # fmt: skip
     n = ptr.size - 1
     for i in prange(n):
         if not fluid[i]:
@@ -72,10 +72,14 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
         swz = 0.0
         bx = 0.0
         bz = 0.0
+        qbx = 0.0
+        qbz = 0.0
         has = False
         for k in range(k0, k1):
             jj = idx[k]
             has |= marked[jj]
+            c0 = 0.0  # eq. 19's c_ij, once a pair for nu_p's and the PPE's corrections
+            have_c0 = False
             if fluid[jj]:
                 if want_lfluid:
                     c = -vol[jj] * fij[k]
@@ -91,14 +95,21 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
                     swz += cw * zij[k]
                 if want_vlap:
                     r2 = xij[k] * xij[k] + zij[k] * zij[k]
-                    c = -2.0 * vol[jj] * r2 * fij[k] / (r2 + eta2)
-                    bx -= c * xij[k]  # r_ji = -r_ij
-                    bz -= c * zij[k]
+                    c0 = -2.0 * vol[jj] * r2 * fij[k] / (r2 + eta2)
+                    have_c0 = True
+                    bx -= c0 * xij[k]  # r_ji = -r_ij
+                    bz -= c0 * zij[k]
             if want_lmat and include[jj]:
                 c = -vol[jj] * fij[k]
                 bxx += c * xij[k] * xij[k]
                 bxz += c * xij[k] * zij[k]
                 bzz += c * zij[k] * zij[k]
+                if want_q:
+                    if not have_c0:
+                        r2 = xij[k] * xij[k] + zij[k] * zij[k]
+                        c0 = -2.0 * vol[jj] * r2 * fij[k] / (r2 + eta2)
+                    qbx -= c0 * xij[k]
+                    qbz -= c0 * zij[k]
             if not skip[jj]:
                 j = link[jj]
                 dot = (u[i] - u[j]) * xij[k] + (w[i] - w[j]) * zij[k]
@@ -113,6 +124,9 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
             _inverse(axx, axz, azz, det_fluid, fxx, fxz, fzz, fok, i)
         if want_lmat:
             _inverse(bxx, bxz, bzz, det_lmat, mxx, mxz, mzz, mok, i)
+            if want_q and mok[i]:
+                qx_out[i] = mxx[i] * qbx + mxz[i] * qbz
+                qz_out[i] = mxz[i] * qbx + mzz[i] * qbz
         if want_grad:
             gux[i] = fxx[i] * sux + fxz[i] * suz
             guz[i] = fxz[i] * sux + fzz[i] * suz
@@ -140,7 +154,8 @@ def _predict_sums(ptr, idx, xij, zij, fij, vol, u, w, link, fluid, skip, include
 
 
 def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=None,
-                 det_lmat=0.0, lfluid=False, grad=False, vlap=False, marked=None):  # fmt: skip
+                 det_lmat=0.0, lfluid=False, grad=False, vlap=False, marked=None,
+                 q=False):  # fmt: skip
     """The predict stage's pair sums in one pass, on the ``fluid`` particles (which are
     the mask and, but for eq. 18, the neighbour set):
 
@@ -155,7 +170,12 @@ def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=
     near    fluid particles with a neighbour in ``marked`` (the wall particles: those
             the wall guard and the shift's wall trim can act on), with ``marked``; else
             None
+    q       the PPE's consistent Laplacian's correction q_i over ``include`` with lmat
+            (consistent.laplacian_correction over the fluid rows; 0 where lmat is not a
+            true inverse), with ``q`` and ``include``; else None
     """
+    if q and include is None:
+        raise ValueError("q is over include: give include")
     n = nb.ptr.size - 1
     want_lfluid = bool(lfluid or grad or vlap)
     want_lmat = include is not None
@@ -169,11 +189,13 @@ def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=
     ax, az = np.zeros(n), np.zeros(n)
     lu, lw = (np.zeros(n), np.zeros(n)) if vlap else (np.zeros(0), np.zeros(0))
     inc = include if want_lmat else fluid
+    qx, qz = (np.zeros(n), np.zeros(n)) if q else (np.zeros(0), np.zeros(0))
     near = np.zeros(n, dtype=np.bool_)
     mark = np.zeros(n, dtype=np.bool_) if marked is None else marked
     _predict_sums(nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, vol, u, w, link, fluid, skip, inc,
                   float(nu), float(eta2), float(det_fluid), float(det_lmat), want_lfluid, grad,
-                  want_lmat, vlap, mark, *lf, *gu, *lm, ax, az, lu, lw, near)  # fmt: skip
+                  want_lmat, vlap, bool(q), mark, *lf, *gu, *lm, ax, az, lu, lw, qx, qz,
+                  near)  # fmt: skip
     return SimpleNamespace(
         lfluid=lf if want_lfluid else None,
         grad_u=gu if grad else None,
@@ -181,6 +203,7 @@ def predict_sums(nb, vol, u, w, link, fluid, skip, nu, eta2, det_fluid, include=
         visc=(ax, az),
         lap=(lu, lw) if vlap else None,
         near=near if marked is not None else None,
+        q=(qx, qz) if q else None,
     )
 
 
