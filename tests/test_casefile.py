@@ -56,21 +56,27 @@ def test_new_explains_every_key(kind):
 
 
 def test_keys_the_scheme_fills_in_follow_a_changed_scheme(tmp_path):
-    text = commented_case("dambreak")  # sph.scheme = "eq15"
-    assert "# repulsion_cap = 2.0   (from sph.scheme" in text
+    text = commented_case("dambreak")  # sph.scheme = "consistent"
+    assert "# repulsion_cap = 0.0   (from sph.scheme" in text
+    assert "# force = 0.25   (from sph.scheme" in text
     path = tmp_path / "paper.toml"
-    path.write_text(text.replace('scheme = "eq15"', 'scheme = "paper"'))
+    path.write_text(text.replace('scheme = "consistent"', 'scheme = "paper"'))
     case = config.load_case(str(path))
     assert case.sph.repulsion_cap == 0.0 and case.sph.dummy_pressure == "copy"
     # the other sections' keys a scheme fills in follow it too (config.SCHEME_SECTIONS)
-    assert "# force = 0.1   (from sph.scheme" in text
-    consistent = tmp_path / "consistent.toml"
-    consistent.write_text(text.replace('scheme = "eq15"', 'scheme = "consistent"'))
-    case = config.load_case(str(consistent))
+    assert case.time.force == 0.1 and case.solver.first_guess == "last"
+    eq15 = tmp_path / "eq15.toml"
+    eq15.write_text(text.replace('scheme = "consistent"', 'scheme = "eq15"'))
+    case = config.load_case(str(eq15))
+    assert case.sph.repulsion_cap == 2.0 and case.sph.splash == "free"
+    assert case.time.force == 0.1 and case.solver.first_guess == "last"
+    assert case.solver.amg_rebuild_iterations == 12
+    assert config.load_case(str(path)).solver.amg_rebuild_iterations == 12  # paper's too
+    own = tmp_path / "consistent.toml"
+    own.write_text(text)
+    case = config.load_case(str(own))
     assert case.time.force == 0.25 and case.solver.first_guess == "extrapolated"
-    assert case.solver.amg_rebuild_iterations == 4
-    paper = config.load_case(str(path))
-    assert paper.time.force == 0.1 and paper.solver.amg_rebuild_iterations == 12
+    assert case.solver.amg_rebuild_iterations == 4 and case.sph.splash == "walls"
 
 
 def test_new_refuses_an_unknown_kind_in_one_line():

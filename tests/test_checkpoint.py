@@ -226,10 +226,13 @@ def test_blow_up_keeps_the_last_good_checkpoint(tmp_path):
     # eq. 20 with coefficients of 1 (4 and 10 times the defaults), dt up to 0.05 s and no
     # particle shifting: the surge blows up (measured: 'step 269, t = 1.0216 s: 1 fluid
     # particles left the tank (first: #38 at x = 0.3662 m, z = 12.02 m)'; at other commits
-    # 'time step ... fell below time.dt_min', the blow-up being chaotic)
+    # 'time step ... fell below time.dt_min', the blow-up being chaotic).  The eq15 preset,
+    # the dam break's scheme when this was measured: the consistent scheme with its splash
+    # rule (session 20) runs this case to its end
     case = load_case(
         "dambreak",
         [
+            "sph.scheme=eq15",
             "resolution.dx=0.05",
             "time.cfl=1.0",
             "time.force=1.0",

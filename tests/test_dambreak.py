@@ -46,7 +46,11 @@ H0 = 0.16
 
 @pytest.fixture(scope="module")
 def wet(tmp_path_factory):
-    case = load_case("dambreak", [*BASE, "time.end=0.4", f"dambreak.downstream_depth={H0}"])
+    # eq15: the consistent scheme's bore runs 29 % above Stoker's speed here (+23 % at
+    # dx = 0.02, the validation's; see the dam break's toml)
+    case = load_case(
+        "dambreak", [*BASE, "time.end=0.4", f"dambreak.downstream_depth={H0}", "sph.scheme=eq15"]
+    )
     return run(case, tmp_path_factory.mktemp("wet"))
 
 
@@ -64,15 +68,15 @@ def test_dry_front_advances(dry):
     # starts at the column face (the last particle's centre, a - dx/2)
     assert front[0, 1] == pytest.approx(A - 0.5 * DX)
     # never moves back by more than a quarter spacing between samples (measured: it never
-    # moves back at all, smallest step +0.002 m)
+    # moves back at all, smallest step +0.003 m)
     assert np.diff(front[:, 1]).min() > -0.25 * DX
-    assert front[-1, 1] > A + 1.0  # measured 1.67 m at t = 0.44 s
+    assert front[-1, 1] > A + 1.0  # measured 1.76 m at t = 0.44 s (eq15 1.69 m)
 
 
 def test_dry_front_speed_between_experiment_and_ritter(dry):
     # fitted over the second half of the run (t = 0.22-0.44 s, T = 1.4-2.8). Ritter's
     # 2 sqrt(g H) is an upper bound (no resistance, shallow water); Martin & Moyce's slope
-    # dZ/dT at T = 2-3 is 1.28, i.e. 0.64 of Ritter. Measured 0.631 (3.88 m/s).
+    # dZ/dT at T = 2-3 is 1.28, i.e. 0.64 of Ritter. Measured 0.657 (4.03 m/s; eq15 0.633).
     ratio = dry["front_speed_over_ritter"]
     assert dry["front_speed"] == pytest.approx(ratio * RITTER_SPEED)
     assert 0.5 < ratio < 0.8
@@ -86,11 +90,10 @@ def test_dry_front_follows_martin_moyce(dry):
         t = big_t / scale
         x = np.interp(t, front[:, 0], front[:, 1])
         x_exp = np.interp(t, t_mm, x_mm)
-        # measured x - x_MM = +0.106, +0.147, +0.12 m at T = 1.5, 2, 2.5 (0.22-0.31 a): the
-        # front leads the experiment (whose gate took time to lift). With eq. 15 on the
-        # surface particles (sph.surface_pressure_gradient = "kernel") it led by 0.02-0.07 m;
-        # the mirrored surface gradient accelerates the column's toe more. The experiment's
-        # own two column sizes differ by ~5 % at these T. Leads, by less than 0.35 a.
+        # measured x - x_MM = +0.081, +0.120, +0.130 m at T = 1.5, 2, 2.5 (0.17-0.27 a; the
+        # eq15 preset +0.057, +0.050, +0.061 m): the front leads the experiment (whose gate
+        # took time to lift). The experiment's own two column sizes differ by ~5 % at these
+        # T. Leads, by less than 0.35 a.
         assert -0.5 * DX < x - x_exp < 0.35 * A, (
             f"T = {big_t}: x = {x:.3f} m, Martin & Moyce {x_exp:.3f} m"
         )
@@ -102,7 +105,7 @@ def test_dry_column_height_falls(dry):
     # no rise by more than a quarter spacing between samples (measured: monotone)
     assert np.diff(col[:, 1]).max() < 0.25 * DX
     # the back wall feels the collapse after a / sqrt(g H) = 0.16 s (Ritter's rarefaction
-    # reaching it); by t = 0.44 s the column is about half as high. Measured 0.469 m = 0.49 H.
+    # reaching it); by t = 0.44 s the column is about half as high. Measured 0.480 m = 0.50 H.
     assert col[-1, 1] < 0.6 * H
     assert col[-1, 1] > 0.3 * H
 
@@ -111,11 +114,25 @@ def test_dry_front_survives_the_far_wall(tmp_path):
     case = load_case("dambreak", [*BASE, "time.end=0.7"])
     summary = run(case, tmp_path)
     assert summary["status"] == "completed"
-    # the wall guard fires where the jet strikes and runs up the far wall: measured no
-    # put-back and 213 box clamps (particle-steps) in 295 steps; with the consistent
-    # scheme 892, which is why the built-in dam break keeps sph.scheme = "eq15"
+    # the box clamp fires where the jet strikes and runs up the far wall: measured no
+    # put-back and 7 box clamps (particle-steps) in 277 steps (9 in 444 with
+    # sph.splash = "free"; 213 with the eq15 preset, 892 with the consistent scheme before
+    # the splash rule)
     corr = summary["corrections"]
-    assert corr["wall_putback"] + corr["box_clamp"] < 2 * 213
+    assert corr["wall_putback"] == 0
+    assert corr["box_clamp"] <= 3 * 7
+
+
+def test_dry_bed_jet_rests_on_the_bed(dry, tmp_path):
+    # sph.splash = "walls": the collapse's tip, a few particles thick, feels the bed's
+    # pressure and is not shifted, so no safeguard acts on the dry bed until 0.44 s
+    # (measured 0 in 126 steps); without it ("free", the last stops' rule) the tip falls
+    # into the bed and the box clamp fires (measured 7 in 236 steps)
+    assert dry["corrections"]["box_clamp"] == 0
+    assert dry["corrections"]["wall_putback"] == 0
+    free = run(load_case("dambreak", [*BASE, "time.end=0.44", "sph.splash=free"]), tmp_path)
+    assert free["status"] == "completed"
+    assert free["corrections"]["box_clamp"] > 0
 
 
 # ----------------------------------------------------------------------------- wet bed

@@ -88,6 +88,11 @@ def test_the_pairs_follow_the_gradients_branches():
     lxx[big] *= 1e6
     lzz[big] *= 1e6
     reg = dataclasses.replace(reg, splash=splash, lmat=(lxx, lxz, lzz, ok))
+    # a splash's row of the pairs is 0: phi does not act on it.  The step's pressure acts
+    # on a splash through its walls (sph.splash = "walls", isphflume.splashes), which the
+    # pairs leave out: compared here with the free rule, under which the step's gradient
+    # is 0 on a splash too
+    flume.physics = dataclasses.replace(flume.physics, splash="free")
     phi = flume.everywhere(reg, rng.normal(size=int(flume.active.sum())) * 50.0)
     _, px, pz = reprojection.exact_pairs(flume, nb, reg).divergence_of_gradient(phi)
     gx, gz = flume.pressure_gradient(nb, reg, phi, phi)

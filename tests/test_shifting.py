@@ -86,7 +86,7 @@ def test_a_case_gets_each_forms_published_coefficient():
         load_case("solitary", ["sph.shifting_form=speed", "sph.shifting=1.5"]).sph.shifting == 1.5
     )
     # the eq. 15 preset keeps the step form and its coefficient
-    eq15 = load_case("dambreak", []).sph
+    eq15 = load_case("dambreak", ["sph.scheme=eq15"]).sph
     assert (eq15.shifting_form, eq15.shifting) == ("step", 0.5)
 
 

@@ -3,8 +3,8 @@ wall times), ``gauges.csv``, ``case.toml``, every ``.vtu`` array, the figure nam
 
     python validation/same_numbers.py BEFORE AFTER [--new KEY]...
 
-``--new KEY``: a summary field, case table or figure that only AFTER has (a new
-measurement, a new setting at its default): it is left out of the comparison, and must not
+``--new KEY``: a summary field, case table (or ``table.key``, one setting), or figure that
+only AFTER has (a new measurement, a new setting at its default): it is left out of the comparison, and must not
 be in BEFORE.
 
 Exit 0 when equal; otherwise each difference on one line and exit 1.  Used to prove that
@@ -43,12 +43,16 @@ def _walk(a, b, path: str, out: list[str]) -> None:
 
 
 def _without_tables(text: str, tables: set[str]) -> str:
-    """TOML text less the tables named (each from its [name] line to the next table)."""
-    out, skip = [], False
+    """TOML text less the tables named (each from its [name] line to the next table) and
+    the keys named ``table.key`` (that line of that table)."""
+    keys = {tuple(t.split(".", 1)) for t in tables if "." in t}
+    out, skip, table = [], False, ""
     for line in text.splitlines():
         if line.startswith("["):
-            skip = line.strip("[] ") in tables
-        if not skip:
+            table = line.strip("[] ")
+            skip = table in tables
+        key = line.split("=", 1)[0].strip()
+        if not skip and (table, key) not in keys:
             out.append(line)
     return "\n".join(out).rstrip()
 

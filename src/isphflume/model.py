@@ -58,7 +58,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import guards, ppe_source, prediction, regions, reprojection, shifting
+from . import guards, ppe_source, prediction, regions, reprojection, shifting, splashes
 from .absorber import Absorber
 from .geometry import stretched_half_layer, wall_normals
 from .paddle import Paddle, PaddleAt
@@ -329,8 +329,10 @@ class Flume:
         """grad p on fluid (Pa/m): the consistent gradient over the PPE's neighbour set
         (:mod:`.sph.consistent`), or eq. 15 with its surface and depth treatments
         (:func:`isphflume.sph.eq15.eq15_gradient`).  A splash (a drop of fewer than
-        SPLASH_NEIGHBOURS fluid neighbours) feels no pressure: its neighbours' pressures,
-        read across a support it mostly lacks, shot such drops out of the dam-break tank."""
+        SPLASH_NEIGHBOURS fluid neighbours) feels no pressure from the fluid: its
+        neighbours' pressures, read across a support it mostly lacks, shot such drops out
+        of the dam-break tank.  With sph.splash = "walls" it feels its walls'
+        (:func:`.splashes.wall_gradient`)."""
         if self.consistent:
             gx, gz = self._grad_p(
                 nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, self.vol, p, pd, self.fluid, ~reg.dry,
@@ -342,6 +344,9 @@ class Flume:
             )
         gx[reg.splash] = 0.0
         gz[reg.splash] = 0.0
+        if self.physics.splash == "walls" and reg.splash.any():
+            wx, wz, ok = splashes.wall_gradient(self, nb, reg, p, pd)
+            gx[ok], gz[ok] = wx[ok], wz[ok]
         return gx, gz
 
     def correct(self, reg: Regions, us, ws, gx, gz, p, dt: float) -> None:

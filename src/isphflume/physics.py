@@ -38,6 +38,7 @@ class Physics:
     shifting_form: str = "step"  # D = A h^2 a step (step) or A h |u| dt (speed)
     surface_shift: bool = True
     shift_wall_hold: bool = True  # the shift holds the fluid dx/2 off a wall line
+    splash: str = "walls"  # a splash feels the walls' pressure, unshifted; "free": none
     divergence: str = "corrected"
     surface_offset: str = "stretched"
     position_update: str = "leapfrog"
@@ -94,6 +95,7 @@ class Physics:
             shifting_form=s.shifting_form,
             surface_shift=s.surface_shift,
             shift_wall_hold=s.shift_wall_hold,
+            splash=s.splash,
             divergence=s.divergence,
             surface_offset=s.surface_offset,
             position_update=s.position_update,

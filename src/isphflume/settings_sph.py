@@ -48,6 +48,7 @@ SCHEMES: dict[str, dict[str, Any]] = {
     # the paper's formulation: eq. 15, p = 0 at the free-surface particles, the plain
     # kernel gradient on them, dummies copying their wall, eq. 10's position update
     "paper": {
+        "splash": "free",
         "gradient": "symmetric",
         "free_surface_pressure": "particle",
         "surface_pressure_gradient": "kernel",
@@ -69,6 +70,7 @@ SCHEMES: dict[str, dict[str, Any]] = {
     # eq. 15 with the treatments of the last stops (surface reference, capped repulsion,
     # mirrored surface gradient, hydrostatic correction, particle-scale viscosity)
     "eq15": {
+        "splash": "free",
         "gradient": "symmetric",
         "surface_pressure_gradient": "mirrored",
         "hydrostatic_correction": True,
@@ -175,6 +177,15 @@ class SPH(Section):
         True,
         description="with the consistent gradient: within a support of the free surface,"
         " the part of the shift along the surface (Lind et al. 2012); false: no shift there",
+    )
+    splash: Literal["walls", "free"] = Field(
+        "walls",
+        description="a splash (a fluid particle with fewer than 6 fluid neighbours, whose"
+        " pressure gradient over them is left out): walls, it feels the pressure of its wet"
+        " wall and dummy neighbours (the consistent gradient over them, its own p = 0) and"
+        " is not shifted, so that a jet on a bed rests on it; free (the last stops'), no"
+        " pressure at all and shifted like the rest of the fluid (a dam break's tip then"
+        " fell into the bed: 436 box clamps in 0.6 s at dx = 0.02)",
     )
     shift_wall_hold: bool = Field(
         True,

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import splashes
 from .particles import WALL
 from .regions import Regions
 from .sph import operators as op
@@ -41,7 +42,7 @@ def apply_shift(flume, nb, reg: Regions, dt: float) -> int:
     velocity carried with it (m, m/s); returns how many particles it moved more than
     SHIFT_COUNTED dx."""
     pa, ph, f = flume.particles, flume.physics, flume.fluid
-    sx, sz = flume.shift(nb, reg, dt)
+    sx, sz = splashes.unshifted(flume, reg, *flume.shift(nb, reg, dt))
     # carry the velocity with the shift: u(r + dr) = u + dr . grad u
     gux, guz, gwx, gwz = op.velocity_gradient(
         nb.ptr, nb.idx, nb.xij, nb.zij, nb.fij, flume.vol, pa.u, pa.w, f

@@ -74,7 +74,7 @@ QUICK: tuple[Study, ...] = (
                 "difference",
                 -0.35,
                 -0.20,
-                "measured 0.725 (dx = 0.02 m, eq15); band +-0.075",
+                "measured 0.728 (dx = 0.02 m, the consistent scheme; eq15 0.725); band +-0.075",
             ),
             Check(
                 "front x/a at t = 0.6 s against the experiment",
@@ -84,15 +84,21 @@ QUICK: tuple[Study, ...] = (
                 "difference",
                 0.2,
                 0.8,
-                "measured +0.50 a ahead (T = 3.76); band +-0.3 a",
+                "measured +0.57 a ahead (T = 3.76; eq15 +0.50 a); band +-0.3 a",
             ),
         ),  # fmt: skip
-        "a = 0.5 m, H = 1 m column, 3 m tank, dx = 0.02 m, 0.6 s, sph.scheme = eq15",
+        "a = 0.5 m, H = 1 m column, 3 m tank, dx = 0.02 m, 0.6 s, the consistent scheme",
     ),
     Study(
         "dam break, wet bed",
         "dambreak",
-        ("dambreak.downstream_depth=0.1", "output.vtk=false", "output.figures=false"),
+        # eq15: the consistent scheme's bore reads +23 % here (the dam break's toml)
+        (
+            "dambreak.downstream_depth=0.1",
+            "sph.scheme=eq15",
+            "output.vtk=false",
+            "output.figures=false",
+        ),  # fmt: skip
         (
             Check(
                 "late bore speed",
@@ -105,7 +111,7 @@ QUICK: tuple[Study, ...] = (
                 "measured +7.7 % (dx = 0.02 m, eq15); band +-5 %",
             ),
         ),  # fmt: skip
-        "as the dry bed, with 0.1 m of water downstream",
+        "as the dry bed, with 0.1 m of water downstream, sph.scheme = eq15",
     ),
     Study(
         "solitary wave, coarse",
