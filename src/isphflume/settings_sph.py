@@ -184,8 +184,9 @@ class SPH(Section):
         " pressure gradient over them is left out): walls, it feels the pressure of its wet"
         " wall and dummy neighbours (the consistent gradient over them, its own p = 0) and"
         " is not shifted, so that a jet on a bed rests on it; free (the last stops'), no"
-        " pressure at all and shifted like the rest of the fluid (a dam break's tip then"
-        " fell into the bed: 436 box clamps in 0.6 s at dx = 0.02)",
+        " pressure at all and shifted like the rest of the fluid (the consistent step's dry dam"
+        " break then failed, its time step collapsing at 0.21 s at dx = 0.02 and at 0.15 s"
+        " at dx = 0.01)",
     )
     shift_wall_hold: bool = Field(
         True,

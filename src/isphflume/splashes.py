@@ -6,7 +6,8 @@ neighbours is left out (:meth:`isphflume.model.Flume.pressure_gradient`): their
 pressures, read across a support the drop mostly lacks, shot drops out of the dam-break
 tank.  With nothing else, a jet running along a bed has no pressure under it at all,
 and gravity takes it into the bed, where only the box clamp stops it (the dry dam break
-at dx = 0.02 m, the consistent step: 436 box clamps in 0.6 s).
+at dx = 0.02 m on the consistent step, the splashes unshifted but feeling no pressure:
+436 box clamps in 0.6 s).
 
 With sph.splash = "walls" (the consistent scheme's default):
 
