@@ -75,7 +75,9 @@ def test_without_a_zone_nothing_is_damped_nor_counted():
 def test_the_zone_absorbs_the_wave_the_wall_reflects(tmp_path, wavelengths, low, high):
     # the paper's wave at dx = 0.04 (5 particles over h), 14 s: the reflection coefficient
     # at the gauge 4 m from the paddle (validation/absorber.py). A vertical wall reflects a
-    # solitary wave whole (measured 1.00); one wavelength of zone, 0.154 (0.152 at dx = 0.02)
+    # solitary wave whole (measured 0.960, 0.974 at dx = 0.02; 1.02 before sph.splash =
+    # "walls", whose splashes at the wall's run-up this coarse lattice has); one wavelength
+    # of zone, 0.154 (0.152 at dx = 0.02)
     import isphflume
     from isphflume.absorber import reflection
     from isphflume.theory.solitary import SolitaryWave

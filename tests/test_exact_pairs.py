@@ -1,7 +1,8 @@
 """The exact projection's operator as pair coefficients (sph.exact_pairs.ExactPairs).
 
 Its gradient must be the correct stage's (Flume.pressure_gradient: the fitted or the own
-intercept, 0 on a splash) and its divergence the source stage's
+intercept, 0 on a splash; compared under sph.splash = "free", since under "walls" the step's
+pressure acts on a splash through its walls and phi does not) and its divergence the source stage's
 (ppe_source.velocity_divergence), to round-off, on a wave's particles where the surface,
 the walls and the paddle truncate the supports.
 """
@@ -35,7 +36,7 @@ def _state(sets):
 
 @pytest.mark.parametrize("intercept", ["fitted", "own"])
 def test_the_pairs_gradient_and_divergence_are_the_steps(intercept):
-    flume, nb, reg = _state([f"sph.gradient_intercept={intercept}"])
+    flume, nb, reg = _state([f"sph.gradient_intercept={intercept}", "sph.splash=free"])
     assert reg.splash.any() or reg.surface.any()
     rng = np.random.default_rng(3)
     phi = flume.everywhere(reg, rng.normal(size=int(flume.active.sum())) * 50.0)  # Pa

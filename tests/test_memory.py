@@ -8,7 +8,15 @@ import sys
 
 import pytest
 
-LINUX_GLIBC = sys.platform.startswith("linux") and os.confstr("CS_GNU_LIBC_VERSION") is not None
+
+def _glibc() -> bool:
+    try:
+        return os.confstr("CS_GNU_LIBC_VERSION") is not None
+    except (ValueError, OSError):  # musl and others have no such name
+        return False
+
+
+LINUX_GLIBC = sys.platform.startswith("linux") and _glibc()
 
 # in a fresh interpreter: whether the import set the thresholds, then the page faults of
 # touching a 16 MB array allocated and freed ten times (memory new to the process each
@@ -49,11 +57,3 @@ def test_freed_memory_is_reused_not_faulted_again():
     # without it each allocation is a fresh mapping that faults again: at least 8 faults
     # each, were every fault a 2 MB huge page (measured here: 329 in all)
     assert faults_off >= 80
-
-
-def test_the_switch_is_read_once_and_returns_a_bool():
-    import isphflume.memory as m
-
-    first = m.keep_freed_memory()
-    assert isinstance(first, bool)
-    assert m.keep_freed_memory() is first

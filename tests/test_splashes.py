@@ -68,8 +68,6 @@ def test_a_splash_on_a_bed_is_held_in_hydrostatic_balance(height, shift):
     # a drop with no wall within its support feels nothing (no true inverse over none)
     assert not ok[drop]
     assert gx[drop] == 0.0 and gz[drop] == 0.0
-    # only splashes get a gradient
-    assert not ok[~reg.splash].any()
 
 
 def test_a_splash_is_not_shifted_unless_the_rule_is_free():

@@ -69,6 +69,11 @@ def compare(before: Path, after: Path, new: set[str] = frozenset()) -> list[str]
             out.append(f"{name}: exists in one folder only")
         elif name == "case.toml" and pa.exists():
             a, b = pa.read_text(), _without_tables(pb.read_text(), set(new))
+            out += [
+                f"case.toml: {k} said to be new, but BEFORE has it"
+                for k in sorted(new)
+                if _without_tables(a, {k}) != a.rstrip()
+            ]
             if a.rstrip() != b:
                 out.append(f"{name}: differs")
         elif pa.exists() and pa.read_bytes() != pb.read_bytes():

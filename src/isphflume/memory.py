@@ -15,14 +15,14 @@ its heap and to trim the heap only beyond 2 GB free at its top: freed memory sta
 the process and is reused, and a steady run stops faulting (1 fault a step instead of
 1350 on that tank).  The numbers are the same bits: only where memory comes from
 changes.  The process's resident set stays at its peak until it exits, which is what a
-run's peak is anyway.  It acts once, at ``import isphflume``, on Linux with glibc;
-``ISPHFLUME_KEEP_FREED_MEMORY=0`` in the environment leaves the allocator as it was.
+run's peak is anyway.  It acts once, at ``import isphflume``, on Linux with glibc, and
+it acts on the whole process (a notebook that imports isphflume keeps its freed memory
+too); ``ISPHFLUME_KEEP_FREED_MEMORY=0`` in the environment leaves the allocator as it was.
 """
 
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import os
 import sys
 
@@ -50,8 +50,9 @@ def keep_freed_memory() -> bool:
     if os.environ.get(ENVIRONMENT, "1").strip() == "0" or not sys.platform.startswith("linux"):
         return False
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        mallopt = libc.mallopt
+        # the process's own symbols (the C library it runs on), without find_library's
+        # ldconfig subprocess at every import
+        mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):
         return False
     mallopt.argtypes = (ctypes.c_int, ctypes.c_int)

@@ -23,6 +23,7 @@ one method a stage, in the leapfrog (drift-kick-drift, Stormer-Verlet) form by d
 6. correct      u^{n+1} = u* - dt/rho grad p^{n+1} (eq. 9): the consistent gradient over
                 the same neighbours as the Laplacian, or eq. 15 with its treatments
                 (:func:`isphflume.sph.eq15.eq15_gradient`); a splash feels no pressure
+                from the fluid, only its walls' (sph.splash, isphflume.splashes)
 6b. reproject   with sph.projection = "exact": the divergence u^{n+1} keeps, removed by
                 GMRES on div(grad phi) itself (Flume.project_exactly); with
                 sph.projection_passes > 1: projected once more with one V-cycle of the

@@ -22,6 +22,7 @@ from .sph.freesurface import free_surface
 from .sph.kernel import alpha_d
 
 #: a fluid particle with fewer fluid neighbours than this is a splash: p = 0, no pressure
+#: from the fluid (isphflume.splashes: its walls', and no shift)
 SPLASH_NEIGHBOURS = 6
 #: a wall particle is wet when a fluid neighbour lies no lower than this many dx below it
 WET_BELOW = 0.5

@@ -99,7 +99,8 @@ def exact_pairs(flume, nb, reg: Regions):
     """The pair coefficients (:class:`.sph.exact_pairs.ExactPairs`, in ``flume``'s buffers)
     of :meth:`~isphflume.model.Flume.pressure_gradient` (the consistent gradient over the
     fluid, the wet walls and their dummies, with ``lmat``; fitted off the surface with
-    sph.gradient_intercept = "fitted"; 0 on a splash) and of
+    sph.gradient_intercept = "fitted"; 0 on a splash, on which phi does not act, where the
+    step's pressure acts through the walls under sph.splash = "walls") and of
     :func:`.ppe_source.velocity_divergence` (corrected, over the fluid, with ``lfluid``).
     tests/test_exact_pairs.py holds them to those two functions."""
     f = flume.fluid

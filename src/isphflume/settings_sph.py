@@ -180,9 +180,9 @@ class SPH(Section):
     )
     splash: Literal["walls", "free"] = Field(
         "walls",
-        description="a splash (a fluid particle with fewer than 6 fluid neighbours, whose"
-        " pressure gradient over them is left out): walls, it feels the pressure of its wet"
-        " wall and dummy neighbours (the consistent gradient over them, its own p = 0) and"
+        description="a splash (a fluid particle with fewer than 6 fluid neighbours, wet walls"
+        " counted with sph.shoreline; its pressure gradient over them is left out): walls,"
+        " it feels the pressure of its wet wall and dummy neighbours (the consistent gradient over them, its own p = 0) and"
         " is not shifted, so that a jet on a bed rests on it; free (the last stops'), no"
         " pressure at all and shifted like the rest of the fluid (the consistent step's dry dam"
         " break then failed, its time step collapsing at 0.21 s at dx = 0.02 and at 0.15 s"

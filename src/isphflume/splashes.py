@@ -20,14 +20,18 @@ With sph.splash = "walls" (the consistent scheme's default):
   film is held in hydrostatic balance on the bed instead of falling into it.  Where
   the walls' correction matrix is no true inverse (too few wall neighbours, or in a
   line), the splash keeps no pressure, as before;
-- a splash is not shifted (:func:`isphflume.shifting.shift`): a drop of fewer than six
+- a splash is not shifted (:func:`isphflume.shifting.apply_shift`): a drop of fewer than six
   fluid neighbours has no concentration field whose disorder the Fickian shift could
   smooth, and the velocity the shift carries with it, u + dr . grad u over the drop's
   few neighbours, fed back on the dam break's tip (with the walls' pressure but the
   shift kept, the dry dam break at dx = 0.01 m ran a particle at 32.7 m/s).
 
-"free" is the last stops' rule (the paper and eq15 presets): no pressure, shifted.
-Units: SI (Pa/m).
+"free" is the last stops' rule (the paper and eq15 presets): no pressure, shifted.  The
+exact projection's phi does not act on a splash under either rule (its row of
+:mod:`.sph.exact_pairs` is 0); a further projection pass (sph.projection_passes > 1,
+the approximate projection) takes phi's gradient through the same walls.  The shift's
+wall hold (corrections.shift_wall_hold) still counts a hold on a splash whose shift is
+then left out.  Units: SI (Pa/m).
 """
 
 from __future__ import annotations

@@ -68,7 +68,7 @@ def _coefficients(ptr, idx, xij, zij, fij, vol, fluid, include, lxx, lxz, lzz, o
             fitted = schur > fit_min * w0
             if fitted:
                 inv_schur = 1.0 / schur
-        keep = not cut[i]  # a splash feels no pressure: its row is 0
+        keep = not cut[i]  # phi does not act on a splash: its row is 0 (isphflume.splashes)
         axx = fxx[i]
         axz = fxz[i]
         azz = fzz[i]

@@ -76,9 +76,10 @@ FULL: tuple[Study, ...] = (
                 "a",
                 MARTIN_MOYCE,
                 "difference",
-                0.0,
-                0.7,
-                "README: leads by 0.70 a at T = 3.8 (the consistent scheme; eq15 0.64 a)",
+                0.4,
+                1.0,
+                "README: leads by 0.70 a at T = 3.8 (the consistent scheme; eq15 0.64 a);"
+                " band +-0.3 a, the quick check's",
             ),
         ),  # fmt: skip
         "the built-in dam break at dx = 0.01 m",
