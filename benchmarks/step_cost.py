@@ -79,6 +79,7 @@ def kernel_clock():
     inside; yields the {name: [seconds, calls]} it fills.  Module attributes are
     patched and restored (callers look them up at call time)."""
     import isphflume.model as model
+    import isphflume.pressure_stage as pressure_stage
     import isphflume.regions as regions
     from isphflume.sph import (
         consistent,
@@ -118,8 +119,9 @@ def kernel_clock():
             mine = getattr(obj, "__module__", None) == mod.__name__
             if mine and callable(obj) and not isinstance(obj, type) and not name.startswith("_"):
                 wrap(mod, name, f"{mod.__name__.rsplit('.', 1)[-1]}.{name}")
-    for name in ("find_neighbours", "assemble", "eq15_gradient"):
+    for name in ("find_neighbours", "eq15_gradient"):
         wrap(model, name, name)
+    wrap(pressure_stage, "assemble", "assemble")  # the solve stage's module
     wrap(regions, "free_surface", "free_surface")  # the classify stage's module
     for name in ("_bin", "_count", "_fill"):
         wrap(neighbours, name, f"neighbours.{name}")

@@ -293,7 +293,7 @@ def test_q_in_the_assembly_pass_is_the_separate_pass_bit_for_bit():
 def test_the_assembled_diagonal_is_each_rows_first_slot(monkeypatch, one_numba_thread):
     # the solitary flume's matrices (walls, dummies, extrapolated surface rows, a
     # paddle): 1 / diagonal from the first slots is krylov's sum over the rows, bit for bit
-    import isphflume.model as model
+    import isphflume.pressure_stage as pressure_stage
     from isphflume.config import load_case
     from isphflume.simulation import build
     from isphflume.sph import krylov
@@ -306,7 +306,7 @@ def test_the_assembled_diagonal_is_each_rows_first_slot(monkeypatch, one_numba_t
         matrices.append(a)
         return a, b
 
-    monkeypatch.setattr(model, "assemble", keep)
+    monkeypatch.setattr(pressure_stage, "assemble", keep)  # the solve stage's module
     flume = build(load_case("solitary", ["resolution.dx=0.05"]))
     for _ in range(3):
         flume.step(2e-3)

@@ -44,11 +44,11 @@ velocity carried to the wall line (sph.wall_flow = "wall") or each neighbour's o
 A step is a plain method over flat arrays: a test can build a Flume from ten particles.
 The longer stages live in their own modules, each a function of the flume that its
 method here calls: :mod:`.regions` (classify, :class:`Regions`), :mod:`.prediction`
-(predict), :mod:`.ppe_source` (source), :mod:`.reprojection` (a further projection
-pass), :mod:`.shifting` (the shift) and :mod:`.guards`
-(the wall guard, the box clamp); :mod:`.physics` holds :class:`Physics` and
-:mod:`.paddle` the paddle's protocol.  Every name of theirs that was this module's is
-still importable from it.
+(predict), :mod:`.ppe_source` (source), :mod:`.pressure_stage` (solve),
+:mod:`.reprojection` (a further projection pass), :mod:`.motion` (move, drift),
+:mod:`.shifting` (the shift), :mod:`.splashes` and :mod:`.guards` (the wall guard, the
+box clamp); :mod:`.physics` holds :class:`Physics` and :mod:`.paddle` the paddle's
+protocol.
 Units: SI (m, s, kg, Pa).
 """
 
@@ -59,9 +59,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import guards, ppe_source, prediction, regions, reprojection, shifting, splashes
+from . import (
+    guards,
+    motion,
+    ppe_source,
+    prediction,
+    pressure_stage,
+    regions,
+    reprojection,
+    shifting,
+    splashes,
+)
 from .absorber import Absorber
-from .geometry import stretched_half_layer, wall_normals
+from .geometry import wall_normals
 from .paddle import Paddle, PaddleAt
 from .particles import DUMMY, FLUID, WALL, Particles
 from .physics import Physics
@@ -73,7 +83,6 @@ from .sph.eq15 import eq15_gradient
 from .sph.exact_pairs import ExactPairs
 from .sph.kernel import lattice_stiffness, lattice_sum
 from .sph.neighbours import NeighbourBuffers, find_neighbours
-from .sph.ppe import assemble, assembled_diagonal_inverse
 from .sph.pressure_solver import PressureSolver
 from .sph.timestep import max_speed, time_step
 
@@ -165,7 +174,6 @@ class Flume:
         the box's sides and bed back at dx/4; returns how many it moved."""
         return guards.keep_in_box(self, dt)
 
-    # ------------------------------------------------------------------ time step
     def stable_dt(self, cfl: float, viscous: float, force: float, dt_max: float) -> float:
         """Eq. 20 at the current state (see :mod:`isphflume.sph.timestep`), s."""
         pa, ph = self.particles, self.physics
@@ -253,33 +261,9 @@ class Flume:
     # 5. solve -----------------------------------------------------------------------
     def solve(self, nb, reg: Regions, source, accel, offset, dt: float, clock):
         """The PPE (eq. 19, or the consistent Laplacian) as one sparse matrix, warm-started
-        from the last pressure.  Returns p, the pressure each particle carries as a
-        neighbour (a dummy's is its wall's plus its offset) and the solve's record."""
-        pa, ph = self.particles, self.physics
-        include = lmat = q = None
-        if self.consistent:
-            # one neighbour set for the gradient and the Laplacian: fluid, wet walls and
-            # their dummies (a dry wall's p = 0 is no extrapolation of the fluid's); the
-            # Laplacian's correction q_i (cs.laplacian_correction), from the predict
-            # stage's pass, or else from reg.lmat in the assembly's pass (the same bits)
-            include = ~reg.dry
-            q = reg.lap_q
-            lmat = reg.lmat if q is None else None
-        grad, gap = self._wall_flow(nb, reg)
-        a, rhs = assemble(
-            nb, self.vol, pa.link, pa.kind, self.unknown, reg.dirichlet, ph.eta2, source,
-            offset, accel, ph.density, ph.h, (self._u_n, self._w_n),
-            (self.normal_x, self.normal_z), dt, reg.depth, self.surface_offset(), include,
-            q=q, velocity_gradient=grad, wall_gap=gap, lmat=lmat, walls=reg.walls, edge=reg.edge,
-        )  # fmt: skip
-        clock.lap("ppe_assembly")
-        p_act, info = self.solver.solve(
-            a, rhs, pa.p[self.active], dinv=assembled_diagonal_inverse(a)
-        )
-        clock.lap("ppe_solve")
-        p = self.everywhere(reg, p_act)
-        pa.p = p
-        return p, p + offset, info
+        from the last pressure (:func:`.pressure_stage.solve`).  Returns p, the pressure
+        each particle carries as a neighbour and the solve's record."""
+        return pressure_stage.solve(self, nb, reg, source, accel, offset, dt, clock)
 
     def everywhere(self, reg: Regions, on_unknowns: np.ndarray) -> np.ndarray:
         """A pressure (Pa) over all particles from its values on the PPE's unknowns (the
@@ -296,34 +280,14 @@ class Flume:
         return take
 
     def _wall_flow(self, nb, reg: Regions):
-        """What the walls' Neumann rows stop (sph.wall_flow): with "wall", the flow
-        through the wall line, each fluid neighbour's normal velocity at t^n carried to
-        the line along its velocity gradient (corrected over the fluid: exact for a
-        linear field) over its height above the line, the wall particles sitting dx/2
-        behind it; returns that gradient (1/s) and dx/2 (m).  With "neighbour": (None,
-        0), each neighbour's own normal velocity."""
-        if reg.grad_u is None or self.physics.wall_flow != "wall":
-            return None, 0.0
-        return reg.grad_u, 0.5 * self.physics.dx
+        """The walls' rows' velocity gradient (1/s) and wall gap (m), or (None, 0)
+        (:func:`.pressure_stage.wall_flow`)."""
+        return pressure_stage.wall_flow(self, nb, reg)
 
     def surface_offset(self):
-        """How far beyond a free-surface particle the surface (p = 0) lies, m: dx/2, or
-        (sph.surface_offset = "stretched") half its layer as its column stretches
-        (:func:`~isphflume.geometry.stretched_half_layer`, the bed under each x
-        from the upward-facing walls), kept within dx/4 .. dx."""
-        ph, pa = self.physics, self.particles
-        if ph.surface_offset != "stretched" or self._bed_x.size == 0:
-            return 0.5 * ph.dx
-        bed = np.interp(pa.x, self._bed_x, self._bed_z)
-        rest = np.maximum(self._level - bed, ph.dx)  # the still-water depth there, m
-        half = np.clip(stretched_half_layer(pa.z - bed, rest, ph.dx), 0.25 * ph.dx, ph.dx)
-        if ph.shoreline:
-            # a column of fewer than two particles at rest (the shoreline, and the beach
-            # above it that a run-up wets) has no stretch to measure: dx/2 there (the
-            # stretch of a rest depth below dx, taken as dx, put a still shoreline's p = 0
-            # dx/4 above its particles, not dx/2)
-            half = np.where(self._level - bed < 2.0 * ph.dx, 0.5 * ph.dx, half)
-        return half
+        """How far beyond a free-surface particle p = 0 lies, m
+        (:func:`.pressure_stage.surface_offset`)."""
+        return pressure_stage.surface_offset(self)
 
     # 6. correct ---------------------------------------------------------------------
     def pressure_gradient(self, nb, reg: Regions, p, pd):
@@ -388,46 +352,13 @@ class Flume:
 
     # 7. move ------------------------------------------------------------------------
     def move(self, nb, reg: Regions, dt: float) -> None:
-        """r^{n+1} = r^{n+1/2} + dt/2 u^{n+1} (leapfrog; or r^n + dt (u^n + u^{n+1})/2, or
-        eq. 10), the Fickian shift, the paddle's prescribed position, and the wall guard
-        when on (all counted).
-
-        Why the leapfrog: with the forces taken at r^n, the trapezoid update amplifies a
-        mode x'' = -w^2 x by |lambda|^2 = 1 + (w dt)^2/2 a step (a still surface's shortest
-        waves grew from round-off to 0.39 m/s in 20 s); the leapfrog and eq. 10 are
-        symplectic (|lambda| = 1), the leapfrog to second order."""
-        pa, ph, f = self.particles, self.physics, self.fluid
-        if ph.position_update == "leapfrog":
-            pa.x[f] += 0.5 * dt * pa.u[f]  # from the midpoint, with u^n+1
-            pa.z[f] += 0.5 * dt * pa.w[f]
-        elif ph.position_update == "trapezoid":
-            pa.x[f] += 0.5 * dt * (self._u_n[f] + pa.u[f])
-            pa.z[f] += 0.5 * dt * (self._w_n[f] + pa.w[f])
-        else:  # eq. 10
-            pa.x[f] += dt * pa.u[f]
-            pa.z[f] += dt * pa.w[f]
-        if ph.shifting > 0:
-            self.corrections["shifting"] += shifting.apply_shift(self, nb, reg, dt)
-        if self.paddle is not None and pa.moving.any():
-            pa.x[pa.moving] = self._x0_moving + self._paddle_at.position(
-                self.paddle, self.time + dt
-            )
-        if ph.wall_guard:
-            # safeguard: no fluid particle beyond a wall line (dx/2 from its wall particle)
-            self.corrections["wall_putback"] += guards.keep_off_walls(self, nb, reg)
-            # last resort: no fluid particle within dx/4 of the box's sides and bed
-            # (measured: at eps = 0.4 a corner particle slipped under the paddle, between
-            # its lowest particle and the bed, at t = 1.41 s)
-            self.corrections["box_clamp"] += self._keep_in_box(dt)
+        """r^{n+1} from u^{n+1} (the leapfrog by default), the Fickian shift, the paddle's
+        prescribed position and the wall guard when on, all counted (:func:`.motion.move`)."""
+        motion.move(self, nb, reg, dt)
 
     def _drift(self, dt: float, t: float) -> None:
-        """Move the fluid by dt u (the first half of a leapfrog step) and the paddle to its
-        position at t (s)."""
-        pa, f = self.particles, self.fluid
-        pa.x[f] += dt * pa.u[f]
-        pa.z[f] += dt * pa.w[f]
-        if self.paddle is not None and pa.moving.any():
-            pa.x[pa.moving] = self._x0_moving + self._paddle_at.position(self.paddle, t)
+        """The fluid by dt u, the paddle to its position at t (:func:`.motion.drift`)."""
+        motion.drift(self, dt, t)
 
     def shift(self, nb, reg: Regions, dt: float):
         """The Fickian shift (Lind et al. 2012) over a step of dt (s), m
