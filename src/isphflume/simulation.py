@@ -34,38 +34,20 @@ from typing import Any
 
 import numpy as np
 
+from .builder import build
 from .config import Case
 from .diagnostics.budget import budget, budget_summary
 from .diagnostics.health import run_warnings
 from .interrupt import RunInterrupted, StopSignals
-from .model import Flume, Physics
+from .model import Flume
 from .output import netcdf as _netcdf
 from .output.files import write_json_atomic
 from .restart import code_id, restore_run, resumable, run_state
-from .sph.pressure_solver import PPESolveError, PressureSolver
+from .sph.pressure_solver import PPESolveError
 
 
 class SimulationError(RuntimeError):
     """The run stopped: a blow-up, a failed PPE solve or a collapsing time step."""
-
-
-def build(case: Case) -> Flume:
-    """The flume of a case: its kind's particles and paddle, the physics and the pressure
-    solver."""
-    kind = case.spec
-    particles, paddle = kind.particles(case), kind.paddle(case)
-    s = case.solver
-    solver = PressureSolver(
-        method=s.ppe,
-        preconditioner=s.preconditioner,
-        rtol=s.rtol,
-        maxiter=s.maxiter,
-        rebuild_iterations=s.amg_rebuild_iterations,
-        first_guess=s.first_guess,
-    )
-    return Flume(
-        particles, Physics.from_case(case), solver, paddle=paddle, absorber=kind.absorber(case)
-    )
 
 
 def check_state(flume: Flume, case: Case, dt: float) -> str | None:
