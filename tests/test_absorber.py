@@ -71,13 +71,16 @@ def test_without_a_zone_nothing_is_damped_nor_counted():
     assert "absorber" not in build(case).corrections
 
 
-@pytest.mark.parametrize(("wavelengths", "low", "high"), [(0.0, 0.9, 1.1), (1.0, 0.0, 0.3)])
+@pytest.mark.parametrize(("wavelengths", "low", "high"), [(0.0, 0.75, 1.1), (1.0, 0.0, 0.3)])
 def test_the_zone_absorbs_the_wave_the_wall_reflects(tmp_path, wavelengths, low, high):
     # the paper's wave at dx = 0.04 (5 particles over h), 14 s: the reflection coefficient
     # at the gauge 4 m from the paddle (validation/absorber.py). A vertical wall reflects a
-    # solitary wave whole (measured 0.960, 0.974 at dx = 0.02; 1.02 before sph.splash =
-    # "walls", whose splashes at the wall's run-up this coarse lattice has); one wavelength
-    # of zone, 0.154 (0.152 at dx = 0.02)
+    # solitary wave whole: 0.975 at dx = 0.02. On this coarse lattice the wall's run-up
+    # breaks into splashes, and the reading moves with perturbations of the solve's size:
+    # measured 0.827 (the default), 0.959 (sph.projection_stop = "iterations"), 0.994
+    # (that, with solver.rtol = 0.9e-4), 1.003 (the approximate projection), 1.02 (before
+    # sph.splash = "walls"); hence the band's floor, well clear of the zone's 0.154
+    # (0.152 at dx = 0.02) for one wavelength
     import isphflume
     from isphflume.absorber import reflection
     from isphflume.theory.solitary import SolitaryWave

@@ -46,7 +46,8 @@ class Physics:
     divergence_free_at: str = "end"
     projection_passes: int = 1  # PPE projections a step (Flume.reproject after the first)
     projection: str = "exact"  # or "approximate": Flume.project_exactly after the solve
-    projection_iterations: int = 4  # GMRES iterations of the exact projection
+    projection_iterations: int = 4  # GMRES iterations of the exact projection (at most)
+    projection_stop: str = "tolerance"  # or "iterations": always projection_iterations
     gradient_intercept: str = "fitted"
     free_surface_pressure: str = "extrapolated"
     wall_guard: bool = True
@@ -104,6 +105,7 @@ class Physics:
             projection_passes=s.projection_passes,
             projection=s.projection,
             projection_iterations=s.projection_iterations,
+            projection_stop=s.projection_stop,
             gradient_intercept=s.gradient_intercept,
             free_surface_pressure=s.free_surface_pressure,
             wall_guard=s.wall_guard,

@@ -126,31 +126,49 @@ def exact_rows(flume, reg: Regions) -> np.ndarray:
 
 def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     """Reduce the divergence u^{n+1} keeps with the divergence of the discrete gradient
-    itself, in place: phi from ``iterations`` GMRES iterations (:func:`.krylov.gmres`, from
+    itself, in place: phi from at most ``iterations`` GMRES iterations (with
+    sph.projection_stop = "tolerance", the default, fewer or none once the residual is
+    within the step's PPE solve's own bound, solver.rtol |b|; :func:`.krylov.gmres`, from
     0, right-preconditioned by the step's V-cycle) on :class:`_ExactOperator` phi = b, b
     the further pass's right-hand side (-(rho/dt) (div u^{n+1} - s) on :func:`exact_rows`,
     0 on the others).  Then u^{n+1} -= dt/rho grad phi, p += phi, phi's work on the paddle
-    is booked, and the next solve starts from p less phi.  A fixed number of iterations,
-    not a tolerance: div(grad) on a particle set is nearly singular at the particle scale,
-    and iterating to convergence adds gradients the divergence does not see (at dx = 0.02
-    the placed eps = 0.6 wave blew up with 16; 4 iterations leave about half the residual,
-    median 0.47 on the coarse CI flume).  Returns grad phi (Pa/m)."""
+    is booked, and the next solve starts from p less phi.  At most a fixed number of
+    iterations, never to convergence: div(grad) on a particle set is nearly singular at
+    the particle scale, and iterating to convergence adds gradients the divergence does
+    not see (at dx = 0.02 the placed eps = 0.6 wave blew up with 16; 4 iterations leave
+    about half the residual, median 0.47 on the coarse CI flume).  Returns grad phi
+    (Pa/m)."""
     pa = flume.particles
     zero = np.zeros(pa.n), np.zeros(pa.n)
     precond = flume.solver.last_preconditioner
     if precond is None:  # the step's solve had nothing to solve
         return zero
     rows = exact_rows(flume, reg)
-    pairs = exact_pairs(flume, nb, reg)
-    # the source stage's divergence of u^{n+1} (to round-off: the pairs' sums)
-    source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt, pairs.divergence)
-    b = np.where(rows, source, 0.0)[flume.active]
-    if not b.any():
-        return zero
+    rtol = 0.0
+    if flume.physics.projection_stop == "tolerance":
+        # the divergence left, by the source stage's own sums (the pairs' below to
+        # round-off), before the pairs are built: a still step ends here.  What the PPE's
+        # solve may leave on its rows, rtol |b_PPE| (Pa/m^2, these rows' scale), is no
+        # divergence that solve was asked to remove
+        source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt)
+        b = np.where(rows, source, 0.0)[flume.active]
+        bnorm = float(np.sqrt(krylov.dot(b, b)))
+        tol = flume.solver.rtol * flume.solver.last_rhs_norm
+        if bnorm <= tol:
+            return zero
+        rtol = tol / bnorm
+        pairs = exact_pairs(flume, nb, reg)
+    else:
+        pairs = exact_pairs(flume, nb, reg)
+        # the source stage's divergence of u^{n+1} (to round-off: the pairs' sums)
+        source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt, pairs.divergence)
+        b = np.where(rows, source, 0.0)[flume.active]
+        if not b.any():
+            return zero
     a = _ExactOperator(flume, reg, pairs, rows)
     cycles = []  # GMRES's coefficients: phi = sum_i y_i z_i over the vectors a saw
     phi_active, _, _ = krylov.gmres(
-        a, b, np.zeros_like(b), precond, 0.0, iterations, restart=iterations, coefficients=cycles
+        a, b, np.zeros_like(b), precond, rtol, iterations, restart=iterations, coefficients=cycles
     )
     if not cycles:  # |b| below round-off
         return zero

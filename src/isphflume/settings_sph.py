@@ -253,6 +253,16 @@ class SPH(Section):
         " ('The exact projection'): more move the placed eps = 0.6 crest's slope at the"
         " sweep's dx = 0.01 by less than a tenth of issue 12's 0.3 % of H a second",
     )
+    projection_stop: Literal["tolerance", "iterations"] = Field(
+        "tolerance",
+        description="when the exact projection's GMRES stops: tolerance (once the"
+        " divergence it is to remove, its residual, is within the bound the step's PPE"
+        " solve left on its own rows, solver.rtol x |b| of that solve, and at most"
+        " sph.projection_iterations iterations: so none where what is left is no more"
+        " than the solve's own tolerance, as in still water) or iterations (always"
+        " sph.projection_iterations; sessions 17-20's exact projection). README, 'The"
+        " exact projection'",
+    )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",
         description="with the consistent gradient: the value at a fluid particle the"

@@ -74,6 +74,9 @@ class PressureSolver:
     _fresh: int = field(default=-1, repr=False)  # iterations of the first solve after a build
     _fresh_left: int = field(default=0, repr=False)  # gmres: solves left to lower _fresh
     builds: int = 0
+    # |b| of the last solve (Pa/m^2; 0 when it had nothing to solve): rtol times it is
+    # the residual that solve may leave (the exact projection's stop)
+    last_rhs_norm: float = 0.0
     # the preconditioner the last solve applied, set up for that solve's matrix; None
     # when that solve had nothing to solve (b = 0)
     _last_precond: object = field(default=None, repr=False)
@@ -178,6 +181,7 @@ class PressureSolver:
                 x0 = 2.0 * x0 - before
         b = np.ascontiguousarray(b, dtype=np.float64)
         bnorm = float(np.sqrt(krylov.dot(b, b)))
+        self.last_rhs_norm = bnorm
         if bnorm == 0.0:
             self._last_precond = self._last_matrix = None
             return np.zeros_like(b), SolveInfo(0, 0.0, 0.0, False)
