@@ -18,6 +18,7 @@ from isphflume import reprojection
 from isphflume.config import CaseError, load_case
 from isphflume.model import Flume
 from isphflume.ppe_source import divergence_source
+from isphflume.simulation import build
 from isphflume.sph import krylov, multigrid
 
 pytestmark = pytest.mark.usefixtures("one_numba_thread")
@@ -278,3 +279,22 @@ def test_a_flume_built_by_hand_refuses_the_exact_projection_it_cannot_do():
     with pytest.raises(ValueError, match="projection='approximate'"):
         Flume(pa, Physics(dx=0.02, h=0.026, gradient="symmetric"))
     Flume(pa, Physics(dx=0.02, h=0.026, gradient="symmetric", projection="approximate"))
+
+
+def test_each_step_reports_the_projections_iterations():
+    # still water: none (what is left lies within the solve's tolerance); the placed wave:
+    # the fixed count, 4, in every step (none of its steps reaches the tolerance)
+    tank = ["resolution.dx=0.02", "tank.length=0.4", "tank.height=0.4", "tank.water_depth=0.3"]
+    for case, expected in (
+        (load_case("hydrostatic", tank), {0}),
+        (load_case("solitary", WAVE), {4}),
+    ):
+        flume = build(case)
+        tm = case.time
+        taken = {
+            flume.step(
+                flume.stable_dt(tm.cfl, tm.viscous, tm.force, tm.dt_max)
+            ).projection_iterations
+            for _ in range(10)
+        }
+        assert taken == expected, (case.kind, taken)

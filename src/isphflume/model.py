@@ -24,10 +24,9 @@ one method a stage, in the leapfrog (drift-kick-drift, Stormer-Verlet) form by d
                 the same neighbours as the Laplacian, or eq. 15 with its treatments
                 (:func:`isphflume.sph.eq15.eq15_gradient`); a splash feels no pressure
                 from the fluid, only its walls' (sph.splash, isphflume.splashes)
-6b. reproject   with sph.projection = "exact": the divergence u^{n+1} keeps, removed by
-                GMRES on div(grad phi) itself (Flume.project_exactly); with
-                sph.projection_passes > 1: projected once more with one V-cycle of the
-                same matrix (Flume.reproject)
+6b. reproject   sph.projection = "exact": GMRES on div(grad phi) itself removes the
+                divergence u^{n+1} keeps above the solve's tolerance (project_exactly);
+                sph.projection_passes > 1: one more V-cycle pass (Flume.reproject)
 7. move         r^{n+1} = r^{n+1/2} + dt/2 u^{n+1} (or, with the forces at r^n,
                 r^n + dt (u^n + u^{n+1})/2 or eq. 10's r^n + dt u^{n+1}), plus the Fickian shift
                 (Lind et al. 2012), along the surface within a support of it; the paddle
@@ -48,8 +47,7 @@ method here calls: :mod:`.regions` (classify, :class:`Regions`), :mod:`.predicti
 :mod:`.reprojection` (a further projection pass), :mod:`.motion` (move, drift),
 :mod:`.shifting` (the shift), :mod:`.splashes` and :mod:`.guards` (the wall guard, the
 box clamp); :mod:`.physics` holds :class:`Physics` and :mod:`.paddle` the paddle's
-protocol.
-Units: SI (m, s, kg, Pa).
+protocol.  Units: SI (m, s, kg, Pa).
 """
 
 from __future__ import annotations
@@ -97,6 +95,7 @@ class StepInfo:
     amg_rebuilt: bool
     n_free_surface: int
     timings: dict[str, float]
+    projection_iterations: int = 0  # the exact projection's GMRES iterations (sph.projection)
 
 
 @dataclass
@@ -200,8 +199,9 @@ class Flume:
         p, pd, info = self.solve(nb, reg, source, accel, offset, dt, clock)
         gx, gz = self.pressure_gradient(nb, reg, p, pd)
         self.correct(reg, us, ws, gx, gz, p, dt)
+        taken = 0  # the exact projection's GMRES iterations
         if self.physics.projection == "exact":
-            hx, hz = self.project_exactly(nb, reg, dt)
+            hx, hz, taken = self.project_exactly(nb, reg, dt)
             gx, gz = gx + hx, gz + hz
         for _ in range(self.physics.projection_passes - 1):
             hx, hz = self.reproject(nb, reg, dt)
@@ -223,6 +223,7 @@ class Flume:
             ppe_iterations=info.iterations,
             ppe_residual=info.residual,
             amg_rebuilt=info.rebuilt,
+            projection_iterations=taken,
             n_free_surface=int(reg.surface.sum()),
             timings=clock.stages,
         )
@@ -339,15 +340,14 @@ class Flume:
 
     # 6b. reproject ------------------------------------------------------------------
     def reproject(self, nb, reg: Regions, dt: float):
-        """A further pass of the projection (sph.projection_passes > 1), after correct:
-        the divergence u^{n+1} keeps, projected once more with one V-cycle of the step's
-        matrix (:func:`.reprojection.reproject`).  Returns grad phi (Pa/m)."""
+        """A further pass of the projection (sph.projection_passes > 1): one V-cycle of the
+        step's matrix (:func:`.reprojection.reproject`).  Returns grad phi (Pa/m)."""
         return reprojection.reproject(self, nb, reg, dt)
 
     def project_exactly(self, nb, reg: Regions, dt: float):
-        """The exact projection (sph.projection = "exact"), after correct: GMRES on
-        (dt/rho) div(grad phi) = div u^{n+1} - s itself, preconditioned by the solve's V-cycle
-        (:func:`.reprojection.exact_projection`).  Returns grad phi (Pa/m)."""
+        """The exact projection (sph.projection = "exact"): GMRES on (dt/rho) div(grad phi)
+        = div u^{n+1} - s (:func:`.reprojection.exact_projection`).  Returns grad phi (Pa/m)
+        and the iterations taken (none where what is left is within the solve's tolerance)."""
         return reprojection.exact_projection(self, nb, reg, dt, self.physics.projection_iterations)
 
     # 7. move ------------------------------------------------------------------------

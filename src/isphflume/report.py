@@ -110,6 +110,7 @@ _RUN_KEYS = (
     ("wall_seconds", "wall time", "s"),
     ("dt_mean", "mean time step", "s"),
     ("ppe_iterations_mean", "mean PPE iterations", ""),
+    ("projection_iterations_mean", "mean exact-projection iterations", ""),
     ("amg_builds", "AMG hierarchies built", ""),
     ("max_speed", "largest fluid speed at the end", "m/s"),
 )

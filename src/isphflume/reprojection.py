@@ -137,9 +137,9 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     the particle scale, and iterating to convergence adds gradients the divergence does
     not see (at dx = 0.02 the placed eps = 0.6 wave blew up with 16; 4 iterations leave
     about half the residual, median 0.47 on the coarse CI flume).  Returns grad phi
-    (Pa/m)."""
+    (Pa/m) and the iterations taken."""
     pa = flume.particles
-    zero = np.zeros(pa.n), np.zeros(pa.n)
+    zero = np.zeros(pa.n), np.zeros(pa.n), 0
     precond = flume.solver.last_preconditioner
     if precond is None:  # the step's solve had nothing to solve
         return zero
@@ -167,7 +167,7 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
             return zero
     a = _ExactOperator(flume, reg, pairs, rows)
     cycles = []  # GMRES's coefficients: phi = sum_i y_i z_i over the vectors a saw
-    phi_active, _, _ = krylov.gmres(
+    phi_active, taken, _ = krylov.gmres(
         a, b, np.zeros_like(b), precond, rtol, iterations, restart=iterations, coefficients=cycles
     )
     if not cycles:  # |b| below round-off
@@ -182,7 +182,7 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     _take(flume, phi, gx, gz, dt)
     # the next solve starts from its own answer, p less phi (PressureSolver.x0_offset)
     flume.solver.x0_offset = phi[flume.active]
-    return gx, gz
+    return gx, gz, taken
 
 
 __all__ = ["check", "exact_pairs", "exact_projection", "exact_rows", "reproject"]

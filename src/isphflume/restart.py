@@ -110,6 +110,7 @@ def run_state(r: _Run, wall: float) -> dict[str, Any]:
             "next_checkpoint": r.next_checkpoint,
             "samples": r.samples,
             "ppe_iterations": r.ppe_iterations,
+            "projection_iterations": r.projection_iterations,
             "dts": r.dts,
             "vtk_entries": list(r.series.entries) if r.series else [],
             "probe": r.probe.state(),
@@ -141,6 +142,7 @@ def restore_run(r: _Run, state: dict[str, Any]) -> None:
     r.next_checkpoint = saved_run["next_checkpoint"]
     r.samples, r.ppe_iterations = saved_run["samples"], saved_run["ppe_iterations"]
     r.dts = saved_run["dts"]
+    r.projection_iterations = saved_run.get("projection_iterations", [])  # (since session 21)
     if r.series is not None:
         r.series.entries = [tuple(e) for e in saved_run["vtk_entries"]]
     r.probe.restore(saved_run["probe"])

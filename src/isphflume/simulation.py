@@ -138,6 +138,7 @@ class _Run:
             "kinetic": [], "potential": [], "volume": [], "paddle_work": [],
         }  # fmt: skip
         self.ppe_iterations: list[int] = []
+        self.projection_iterations: list[int] = []  # the exact projection's, a step
         self.dts: list[float] = []
         self.wall_before = 0.0  # wall seconds spent before the checkpoint resumed from
         self.resumed_from: float | None = None
@@ -211,6 +212,7 @@ class _Run:
                     dt = _land(dt, min(targets) - fl.time, eps)
                     info = fl.step(dt)
                     self.ppe_iterations.append(info.ppe_iterations)
+                    self.projection_iterations.append(info.projection_iterations)
                     self.dts.append(dt)
                     problem = check_state(fl, case, dt)
                     if problem:
@@ -321,6 +323,9 @@ class _Run:
             "steps": fl.steps,
             "dt_mean": float(np.mean(dts)) if dts else None,
             "ppe_iterations_mean": float(np.mean(its)) if its else None,
+            "projection_iterations_mean": (
+                float(np.mean(self.projection_iterations)) if self.projection_iterations else None
+            ),
             "amg_builds": fl.solver.builds,
             # what moved particles other than the equations, particle-steps by mechanism
             "corrections": dict(fl.corrections),
