@@ -12,8 +12,9 @@ grad phi Pa/m).
 
 :func:`exact_projection` goes further: it takes (dt/rho) div(grad phi) = div u^{n+1} -
 s itself, with the source stage's divergence of the correct stage's gradient as its
-operator, by a fixed number of GMRES iterations preconditioned by the same V-cycle (a pass
-is about one of them).  Measured: the README, "The exact projection".
+operator, by at most a fixed number of GMRES iterations preconditioned by the same V-cycle
+(a pass is about one of them), fewer or none once what is left is within the step's PPE
+solve's own tolerance (sph.projection_stop).  Measured: the README, "The exact projection".
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ from .sph import krylov
 def check(physics) -> None:
     """Refuse sph.projection = "exact" (``physics.projection``) where it cannot run
     (:func:`isphflume.settings_sph.exact_projection_lacks`, the case file's rule)."""
+    if physics.projection_stop not in ("tolerance", "iterations"):
+        raise ValueError(f"projection_stop {physics.projection_stop!r}: tolerance or iterations")
     if exact_projection_lacks(physics):
         raise ValueError(
             "the exact projection needs the consistent gradient, the corrected"

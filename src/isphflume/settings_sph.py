@@ -233,7 +233,7 @@ class SPH(Section):
         description="the projection: approximate (the paper's: one PPE solve with the"
         " Laplacian, whose discrete div(grad) is not the divergence of the discrete"
         " gradient, so u^n+1 keeps about half the divergence the solve was to remove) or"
-        " exact: after that solve, sph.projection_iterations GMRES iterations on"
+        " exact: after that solve, up to sph.projection_iterations GMRES iterations on"
         " (dt/rho) div(grad phi) = div u^n+1 - s itself (the source stage's divergence of the"
         " correct stage's gradient), preconditioned by the solve's V-cycle, and u^n+1,"
         " p take grad phi and phi (Flume.project_exactly; README, 'The exact projection')."
@@ -245,7 +245,8 @@ class SPH(Section):
         4,
         ge=1,
         le=8,
-        description="GMRES iterations of sph.projection = 'exact'. A fixed number: on a"
+        description="GMRES iterations of sph.projection = 'exact', at most (sph.projection_stop)"
+        " and never to convergence: on a"
         " particle set div(grad) is nearly singular at the particle scale, and a"
         " converged solve adds velocity the divergence cannot see (at dx = 0.02, 12"
         " iterations changed u by up to 12.5 mm/s in a step, and the placed eps = 0.6"

@@ -323,8 +323,10 @@ class _Run:
             "steps": fl.steps,
             "dt_mean": float(np.mean(dts)) if dts else None,
             "ppe_iterations_mean": float(np.mean(its)) if its else None,
-            "projection_iterations_mean": (
-                float(np.mean(self.projection_iterations)) if self.projection_iterations else None
+            "projection_iterations_mean": (  # None without the exact projection
+                float(np.mean(self.projection_iterations))
+                if self.projection_iterations and fl.physics.projection == "exact"
+                else None
             ),
             "amg_builds": fl.solver.builds,
             # what moved particles other than the equations, particle-steps by mechanism
