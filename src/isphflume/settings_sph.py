@@ -256,13 +256,10 @@ class SPH(Section):
     )
     projection_stop: Literal["tolerance", "iterations"] = Field(
         "tolerance",
-        description="when the exact projection's GMRES stops: tolerance (once the"
-        " divergence it is to remove, its residual, is within the bound the step's PPE"
-        " solve left on its own rows, solver.rtol x |b| of that solve, and at most"
-        " sph.projection_iterations iterations: so none where what is left is no more"
-        " than the solve's own tolerance, as in still water) or iterations (always"
-        " sph.projection_iterations; sessions 17-20's exact projection). README, 'The"
-        " exact projection'",
+        description="when the exact projection's GMRES stops: tolerance (once its residual"
+        " is within the step's PPE solve's own bound, solver.rtol x |b| of that solve, after"
+        " at most sph.projection_iterations: none in still water) or iterations (always"
+        " sph.projection_iterations: sessions 17-20's). README, 'The exact projection'",
     )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",
