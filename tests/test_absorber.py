@@ -77,10 +77,10 @@ def test_the_zone_absorbs_the_wave_the_wall_reflects(tmp_path, wavelengths, low,
     # at the gauge 4 m from the paddle (validation/absorber.py). A vertical wall reflects a
     # solitary wave whole: 0.975 at dx = 0.02. On this coarse lattice the wall's run-up
     # breaks into splashes, and the reading moves with perturbations of the solve's size:
-    # measured 0.827 (the default), 0.959 (sph.projection_stop = "iterations"), 0.994
-    # (that, with solver.rtol = 0.9e-4), 1.003 (the approximate projection), 1.02 (before
-    # sph.splash = "walls"); hence the band's floor, well clear of the zone's 0.154
-    # (0.152 at dx = 0.02) for one wavelength
+    # measured 0.959 (the default), 0.994 (with solver.rtol = 0.9e-4), 0.827
+    # (sph.projection_stop = "tolerance"), 1.003 (the approximate projection), 1.02
+    # (before sph.splash = "walls"); hence the band's floor, well clear of the zone's
+    # 0.154 (0.152 at dx = 0.02) for one wavelength
     import isphflume
     from isphflume.absorber import reflection
     from isphflume.theory.solitary import SolitaryWave

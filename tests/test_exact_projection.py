@@ -213,26 +213,27 @@ def test_the_next_solve_starts_from_its_own_last_answer():
 def test_still_water_stays_still_with_the_exact_projection():
     tank = ["resolution.dx=0.02", "tank.length=0.4", "tank.height=0.4", "tank.water_depth=0.3"]
     speeds = []
-    for sets in (["sph.projection=approximate"], ["sph.projection_stop=iterations"], []):
+    for sets in (["sph.projection=approximate"], [], ["sph.projection_stop=tolerance"]):
         flume = _step(load_case("hydrostatic", [*tank, *sets]), 50)
         speeds.append(float(np.hypot(flume.particles.u, flume.particles.w)[flume.fluid].max()))
     # measured after 50 steps: 3.4e-5 m/s with the approximate projection, 6.9e-6 with
-    # the exact one's 4 iterations a step; a projection that stirred still water would
-    # show here
+    # the exact one's 4 iterations a step (the default); a projection that stirred still
+    # water would show here
     assert speeds[1] != speeds[0]  # the projection ran
     assert speeds[1] < max(2.0 * speeds[0], 1e-5), speeds
-    # by default it stops once what it is to remove is within the PPE solve's own
-    # tolerance: in still water that is at once (the divergence left measured 0.09-0.40
-    # of solver.rtol |b| over 100 steps of the built-in tank), so it does nothing
+    # stopped once what it is to remove is within the PPE solve's own tolerance, in still
+    # water it stops at once (the divergence left measured 0.09-0.40 of solver.rtol |b|
+    # over 100 steps of the built-in tank), so it does nothing
     assert speeds[2] == speeds[0]
 
 
 def test_the_exact_projection_stops_at_the_solves_tolerance_not_before():
-    # a moving wave: what the approximate projection leaves lies well above the solve's
-    # tolerance (5.5 times it at the median over the paddle's coarse solitary case's
-    # first 100 steps), so the default stop takes the projection's iterations as the
-    # fixed count does: the two part, if at all, by far less than the projection moves
-    sets = ([], ["sph.projection_stop=iterations"], ["sph.projection=approximate"])
+    # a moving wave of eps = 0.5: what the approximate projection leaves lies well above
+    # the solve's tolerance (5.5 times it at the median over the paddle's coarse solitary
+    # case's first 100 steps), so the stop at tolerance takes the projection's iterations
+    # as the fixed count (the default) does: the two part by far less than the projection
+    # moves (at eps = 0.1 it is otherwise: README, "When it stops")
+    sets = (["sph.projection_stop=tolerance"], [], ["sph.projection=approximate"])
     runs = [_step(load_case("solitary", [*WAVE, *more]), 20) for more in sets]
     u = [np.hypot(f.particles.u, f.particles.w)[f.fluid] for f in runs]
     assert np.max(np.abs(u[2] - u[1])) > 1e-4  # the projection acted (m/s)
@@ -282,12 +283,14 @@ def test_a_flume_built_by_hand_refuses_the_exact_projection_it_cannot_do():
 
 
 def test_each_step_reports_the_projections_iterations():
-    # still water: none (what is left lies within the solve's tolerance); the placed wave:
-    # the fixed count, 4, in every step (none of its steps reaches the tolerance)
+    # stopped at tolerance, still water: none (what is left lies within the solve's
+    # tolerance), the placed wave: 4 in every step; the default: 4 in still water too
     tank = ["resolution.dx=0.02", "tank.length=0.4", "tank.height=0.4", "tank.water_depth=0.3"]
+    stop = ["sph.projection_stop=tolerance"]
     for case, expected in (
-        (load_case("hydrostatic", tank), {0}),
-        (load_case("solitary", WAVE), {4}),
+        (load_case("hydrostatic", [*tank, *stop]), {0}),
+        (load_case("hydrostatic", tank), {4}),
+        (load_case("solitary", [*WAVE, *stop]), {4}),
     ):
         flume = build(case)
         tm = case.time

@@ -25,7 +25,7 @@ one method a stage, in the leapfrog (drift-kick-drift, Stormer-Verlet) form by d
                 (:func:`isphflume.sph.eq15.eq15_gradient`); a splash feels no pressure
                 from the fluid, only its walls' (sph.splash, isphflume.splashes)
 6b. reproject   sph.projection = "exact": GMRES on div(grad phi) itself removes the
-                divergence u^{n+1} keeps above the solve's tolerance (project_exactly);
+                divergence u^{n+1} keeps (project_exactly; sph.projection_stop);
                 sph.projection_passes > 1: one more V-cycle pass (Flume.reproject)
 7. move         r^{n+1} = r^{n+1/2} + dt/2 u^{n+1} (or, with the forces at r^n,
                 r^n + dt (u^n + u^{n+1})/2 or eq. 10's r^n + dt u^{n+1}), plus the Fickian shift
@@ -347,7 +347,7 @@ class Flume:
     def project_exactly(self, nb, reg: Regions, dt: float):
         """The exact projection (sph.projection = "exact"): GMRES on (dt/rho) div(grad phi)
         = div u^{n+1} - s (:func:`.reprojection.exact_projection`).  Returns grad phi (Pa/m)
-        and the iterations taken (none where what is left is within the solve's tolerance)."""
+        and the iterations taken (sph.projection_stop: fewer where it stops at tolerance)."""
         return reprojection.exact_projection(self, nb, reg, dt, self.physics.projection_iterations)
 
     # 7. move ------------------------------------------------------------------------

@@ -47,7 +47,7 @@ class Physics:
     projection_passes: int = 1  # PPE projections a step (Flume.reproject after the first)
     projection: str = "exact"  # or "approximate": Flume.project_exactly after the solve
     projection_iterations: int = 4  # GMRES iterations of the exact projection (at most)
-    projection_stop: str = "tolerance"  # or "iterations": always projection_iterations
+    projection_stop: str = "iterations"  # or "tolerance": stop at the solve's own bound
     gradient_intercept: str = "fitted"
     free_surface_pressure: str = "extrapolated"
     wall_guard: bool = True

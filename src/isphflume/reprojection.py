@@ -12,9 +12,9 @@ grad phi Pa/m).
 
 :func:`exact_projection` goes further: it takes (dt/rho) div(grad phi) = div u^{n+1} -
 s itself, with the source stage's divergence of the correct stage's gradient as its
-operator, by at most a fixed number of GMRES iterations preconditioned by the same V-cycle
-(a pass is about one of them), fewer or none once what is left is within the step's PPE
-solve's own tolerance (sph.projection_stop).  Measured: the README, "The exact projection".
+operator, by a fixed number of GMRES iterations preconditioned by the same V-cycle (a pass
+is about one of them); with sph.projection_stop = "tolerance" fewer or none once what is
+left is within the step's PPE solve's own tolerance.  Measured: the README, "The exact projection".
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ def exact_rows(flume, reg: Regions) -> np.ndarray:
 def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
     """Reduce the divergence u^{n+1} keeps with the divergence of the discrete gradient
     itself, in place: phi from at most ``iterations`` GMRES iterations (with
-    sph.projection_stop = "tolerance", the default, fewer or none once the residual is
+    sph.projection_stop = "tolerance", an option, fewer or none once the residual is
     within the step's PPE solve's own bound, solver.rtol |b|; :func:`.krylov.gmres`, from
     0, right-preconditioned by the step's V-cycle) on :class:`_ExactOperator` phi = b, b
     the further pass's right-hand side (-(rho/dt) (div u^{n+1} - s) on :func:`exact_rows`,

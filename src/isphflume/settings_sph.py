@@ -254,12 +254,12 @@ class SPH(Section):
         " ('The exact projection'): more move the placed eps = 0.6 crest's slope at the"
         " sweep's dx = 0.01 by less than a tenth of issue 12's 0.3 % of H a second",
     )
-    projection_stop: Literal["tolerance", "iterations"] = Field(
-        "tolerance",
-        description="when the exact projection's GMRES stops: tolerance (once its residual"
-        " is within the step's PPE solve's own bound, solver.rtol x |b| of that solve, after"
-        " at most sph.projection_iterations: none in still water) or iterations (always"
-        " sph.projection_iterations: sessions 17-20's). README, 'The exact projection'",
+    projection_stop: Literal["iterations", "tolerance"] = Field(
+        "iterations",
+        description="when the exact projection's GMRES stops: iterations (always"
+        " sph.projection_iterations) or tolerance (once its residual is within the step's PPE"
+        " solve's own bound, solver.rtol x |b|: none in still water, but at eps = 0.1 the"
+        " crest then depends on dt). README, 'The exact projection', 'When it stops'",
     )
     gradient_intercept: Literal["fitted", "own"] = Field(
         "fitted",
