@@ -263,3 +263,34 @@ def test_gmres_stops_on_an_invariant_space():
     x, iterations, ok = krylov.gmres(m, b, np.zeros(60), multigrid.Jacobi(np.ones(60)), 1e-14, 50)
     assert ok and iterations == 3
     np.testing.assert_allclose(x, b / a.diagonal(), rtol=1e-12)
+
+
+def test_unsigned_indices_are_a_view_or_a_checked_copy():
+    from isphflume.sph.indices import UINT32_MAX, unsigned
+
+    small = np.arange(5, dtype=np.int32)
+    view = unsigned(small)
+    assert view.dtype == np.uint32 and np.shares_memory(view, small)
+    wide = np.array([0, 7, UINT32_MAX], dtype=np.int64)
+    assert unsigned(wide).dtype == np.uint32 and unsigned(wide).tolist() == wide.tolist()
+    past = np.array([0, UINT32_MAX + 1], dtype=np.int64)
+    assert unsigned(past).dtype == np.int64  # signed, never wrapped
+    assert unsigned(past).tolist() == past.tolist()
+
+
+def test_the_solve_gives_the_same_bits_over_signed_and_unsigned_indices():
+    # the index type changes numba's indexing, not the arithmetic (sph.indices)
+    a = poisson(30, convection=0.4)
+    rng = np.random.default_rng(4)
+    b = rng.standard_normal(a.shape[0])
+    m = krylov.CSR.of(a)
+    assert m.indices.dtype == np.uint32 and m.indptr.dtype == np.uint32
+    signed = krylov.CSR(a.indptr.astype(np.int64), a.indices.astype(np.int64), a.data, a.shape)
+    out = []
+    for mat in (m, signed):
+        v = vcycle(a)
+        v.A[0] = mat
+        x, _, ok = krylov.bicgstab(mat, b, np.zeros_like(b), v, 1e-8, 200)
+        assert ok
+        out.append(x)
+    assert np.array_equal(out[0], out[1])

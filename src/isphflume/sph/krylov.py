@@ -18,6 +18,8 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit, prange
 
+from .indices import unsigned
+
 BLOCKS = 16  # chunks of a reduction, and row blocks of a Gauss-Seidel sweep (.multigrid)
 #: a matrix with fewer rows is applied on one thread, a vector shorter than VECTOR_PARALLEL
 #: reduced on one: below these a parallel region costs more than it saves (with
@@ -159,13 +161,10 @@ class CSR:
 
     @classmethod
     def of(cls, m) -> CSR:
+        """The arrays of a scipy CSR matrix, its indices unsigned (:func:`unsigned`)."""
         m = m if sp.isspmatrix_csr(m) else sp.csr_matrix(m)
-        # int64 indices: numba's loops over int32 ones measured 1.5x slower here
         return cls(
-            m.indptr.astype(np.int64, copy=False),
-            m.indices.astype(np.int64, copy=False),
-            m.data.astype(np.float64, copy=False),
-            m.shape,
+            unsigned(m.indptr), unsigned(m.indices), m.data.astype(np.float64, copy=False), m.shape
         )
 
     def diagonal_inverse(self) -> np.ndarray:

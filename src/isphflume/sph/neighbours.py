@@ -4,7 +4,7 @@ The result is a CSR-like structure over *all* particles: the neighbours of parti
 are ``idx[ptr[i]:ptr[i+1]]``, with the pair geometry stored beside them so that every
 operator reads it instead of recomputing it:
 
-    idx      : j (int32)
+    idx      : j (uint32; ptr too, where the pair count allows: :mod:`.indices`)
     xij, zij : r_i - r_j components (m)
     fij      : F(|r_ij|) = (dW/dr)/r (1/m^4), so grad_i W_ij = (xij, zij) * fij
 
@@ -26,13 +26,14 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .indices import unsigned
 from .kernel import alpha_d, w_of_r2
 
 
 @dataclass
 class Neighbours:
-    ptr: np.ndarray  # (n + 1,) int64
-    idx: np.ndarray  # (nnz,) int32
+    ptr: np.ndarray  # (n + 1,) uint32 (int64 past 2^32 - 1 pairs)
+    idx: np.ndarray  # (nnz,) uint32
     xij: np.ndarray
     zij: np.ndarray
     fij: np.ndarray
@@ -67,13 +68,13 @@ def _bin(x, z, cell, xmin, zmin, nx, nz):
         cz = min(max(cz, 0), nz - 1)
         cid[i] = cz * nx + cx
     # counting sort by cell
-    start = np.zeros(nx * nz + 1, dtype=np.int64)
+    start = np.zeros(nx * nz + 1, dtype=np.uint32)
     for i in range(n):
         start[cid[i] + 1] += 1
     for c in range(nx * nz):
         start[c + 1] += start[c]
     fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
+    order = np.empty(n, dtype=np.uint32)
     for i in range(n):
         c = cid[i]
         order[fill[c]] = i
@@ -178,7 +179,7 @@ class NeighbourBuffers:
         """idx and the three pair arrays, each of length nnz."""
         if nnz > self.capacity:
             self.capacity = int(1.25 * nnz) + 64
-            self.arrays = (np.empty(self.capacity, dtype=np.int32),) + tuple(
+            self.arrays = (np.empty(self.capacity, dtype=np.uint32),) + tuple(
                 np.empty(self.capacity) for _ in range(3)
             )
         return tuple(a[:nnz] for a in self.arrays)
@@ -206,8 +207,9 @@ def find_neighbours(
     ptr = np.zeros(x.size + 1, dtype=np.int64)
     np.cumsum(counts, out=ptr[1:])
     nnz = int(ptr[-1])
+    ptr = unsigned(ptr)
     if buffers is None:
-        idx = np.empty(nnz, dtype=np.int32)
+        idx = np.empty(nnz, dtype=np.uint32)
         xij, zij, fij = (np.empty(nnz) for _ in range(3))
     else:
         idx, xij, zij, fij = buffers.take(nnz)

@@ -287,10 +287,13 @@ def assemble(
     n_unknown = int(unknown.max()) + 1
     counts = _row_counts(nb.ptr, nb.idx, link, kind, unknown, dirichlet, depth, walls)
     counts = counts[:n_unknown]
-    rowptr = np.zeros(n_unknown + 1, dtype=np.int64)
+    # scipy's own int32 indices (so that scipy and pyamg take the matrix without a copy),
+    # which the solve reads as uint32 (:func:`.indices.unsigned`); int64 past 2^31 - 1
+    index = np.int32 if counts.sum() <= np.iinfo(np.int32).max - n_unknown else np.int64
+    rowptr = np.zeros(n_unknown + 1, dtype=index)
     np.cumsum(counts, out=rowptr[1:])
     nnz = int(rowptr[-1])
-    cols = np.empty(nnz, dtype=np.int64)
+    cols = np.empty(nnz, dtype=index)
     vals = np.empty(nnz)
     active = unknown >= 0
     rhs = np.ascontiguousarray(source[active], dtype=np.float64)
@@ -300,8 +303,6 @@ def assemble(
           1.0 / dt, rho, d_ref, depth, delta, include, q[0], q[1], *velocity_gradient, wall_gap,
           walls, edge, own_q, *lmat, rowptr, cols, vals, rhs)  # fmt: skip
     a = sp.csr_matrix((n_unknown, n_unknown))
-    # int64 indices kept as they are (scipy's constructor would copy them to int32, and
-    # the numba solver's loops run faster over int64)
     a.data, a.indices, a.indptr = vals, cols, rowptr
     a.has_sorted_indices = False
     a.has_canonical_format = False
