@@ -119,3 +119,15 @@ def test_level_up_to_reads_every_vertex_and_the_end_point():
     assert not level_up_to(beach, 5.5)  # halfway up the slope: 0.05 m
     # a bump between two level vertices, before x
     assert not level_up_to(np.array([[0.0, 0.0], [1.0, 0.02], [2.0, 0.0], [6.0, 0.0]]), 3.0)
+
+
+def test_a_link_outside_the_particles_is_refused(tank):
+    # the pair loops read link unsigned (sph.indices): a -1 would wrap to 2^32 - 1
+    from dataclasses import replace
+
+    assert tank.link.dtype == np.uint32
+    for bad in (-1, tank.n):
+        link = tank.link.astype(np.int64)
+        link[0] = bad
+        with pytest.raises(ValueError, match="must index"):
+            replace(tank, link=link)

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .sph.indices import unsigned
+
 FLUID = 0
 WALL = 1
 DUMMY = 2
@@ -53,7 +55,12 @@ class Particles:
         for name in ("x", "z", "u", "w", "p"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
         self.kind = np.ascontiguousarray(self.kind, dtype=np.int8)
-        self.link = np.ascontiguousarray(self.link, dtype=np.int64)
+        link = np.ascontiguousarray(self.link)
+        if link.size and (link.min() < 0 or link.max() >= n):
+            raise ValueError(f"Particles.link must index the {n} particles")
+        # unsigned: the pair loops read u[link[j]] faster (:mod:`.sph.indices`; the
+        # paper's step 0.92 of int64's, the same bits)
+        self.link = unsigned(link.astype(np.int64, copy=False))
         self.moving = np.ascontiguousarray(self.moving, dtype=np.bool_)
         for name in ("z", "u", "w", "p", "kind", "link", "moving", "free_surface", "div_r"):
             if getattr(self, name).shape != (n,):
