@@ -1,4 +1,4 @@
-"""What the index arrays' type costs numba's sparse loops (sph.indices): one V-cycle and
+"""What the index arrays' type costs numba's sparse loops (isphflume.indices): one V-cycle and
 one matvec on the paper's PPE matrix with int64, int32 and uint32 indptr and indices.
 
 Run on demand (not a test):

@@ -79,10 +79,13 @@ def kernel_clock():
     inside; yields the {name: [seconds, calls]} it fills.  Module attributes are
     patched and restored (callers look them up at call time)."""
     import isphflume.model as model
+    import isphflume.ppe_source as ppe_source
     import isphflume.pressure_stage as pressure_stage
     import isphflume.regions as regions
+    import isphflume.reprojection as reprojection
     from isphflume.sph import (
         consistent,
+        exact_pairs,
         fused,
         krylov,
         multigrid,
@@ -149,6 +152,11 @@ def kernel_clock():
     patched.append((multigrid.VCycle, "apply", vcycle_apply))
     multigrid.VCycle.apply = whole_vcycle
     wrap(krylov.CSR, "diagonal_inverse", "krylov.CSR.diagonal_inverse")
+    # the exact projection's pair coefficients and their operator (sph.exact_pairs)
+    for name in ("build", "operator_rows", "divergence"):
+        wrap(exact_pairs.ExactPairs, name, f"ExactPairs.{name}")
+    wrap(reprojection, "exact_projection", "reprojection.exact_projection")
+    wrap(ppe_source, "divergence_source", "ppe_source.divergence_source")
     for name, obj in list(vars(model.Flume).items()):
         if callable(obj) and not name.startswith("__") and name not in ("step",):
             wrap(model.Flume, name, f"Flume.{name}")

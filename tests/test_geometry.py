@@ -122,7 +122,7 @@ def test_level_up_to_reads_every_vertex_and_the_end_point():
 
 
 def test_a_link_outside_the_particles_is_refused(tank):
-    # the pair loops read link unsigned (sph.indices): a -1 would wrap to 2^32 - 1
+    # the pair loops read link unsigned (isphflume.indices): a -1 would wrap to 2^32 - 1
     from dataclasses import replace
 
     assert tank.link.dtype == np.uint32

@@ -266,7 +266,7 @@ def test_gmres_stops_on_an_invariant_space():
 
 
 def test_unsigned_indices_are_a_view_or_a_checked_copy():
-    from isphflume.sph.indices import UINT32_MAX, unsigned
+    from isphflume.indices import UINT32_MAX, unsigned
 
     small = np.arange(5, dtype=np.int32)
     view = unsigned(small)
@@ -279,7 +279,7 @@ def test_unsigned_indices_are_a_view_or_a_checked_copy():
 
 
 def test_the_solve_gives_the_same_bits_over_signed_and_unsigned_indices():
-    # the index type changes numba's indexing, not the arithmetic (sph.indices)
+    # the index type changes numba's indexing, not the arithmetic (isphflume.indices)
     a = poisson(30, convection=0.4)
     rng = np.random.default_rng(4)
     b = rng.standard_normal(a.shape[0])

@@ -159,7 +159,7 @@ def test_a_pair_stores_28_bytes_and_the_recomputed_kernel_is_the_operators():
     h = 0.1
     buffers = NeighbourBuffers()
     nb = find_neighbours(x, z, active, h, buffers)
-    assert nb.idx.dtype == np.uint32 and nb.ptr.dtype == np.uint32  # sph.indices
+    assert nb.idx.dtype == np.uint32 and nb.ptr.dtype == np.uint32  # isphflume.indices
     assert sum(a.itemsize for a in buffers.arrays) == 28
     np.testing.assert_array_equal(nb.rij2, nb.xij**2 + nb.zij**2)
     ones = np.ones(300)

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .sph.indices import unsigned
+from .indices import unsigned
 
 FLUID = 0
 WALL = 1
@@ -58,7 +58,7 @@ class Particles:
         link = np.ascontiguousarray(self.link)
         if link.size and (link.min() < 0 or link.max() >= n):
             raise ValueError(f"Particles.link must index the {n} particles")
-        # unsigned: the pair loops read u[link[j]] faster (:mod:`.sph.indices`; the
+        # unsigned: the pair loops read u[link[j]] faster (:mod:`.indices`; the
         # paper's step 0.92 of int64's, the same bits)
         self.link = unsigned(link.astype(np.int64, copy=False))
         self.moving = np.ascontiguousarray(self.moving, dtype=np.bool_)

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit, prange
 
-from .indices import unsigned
+from ..indices import unsigned
 
 BLOCKS = 16  # chunks of a reduction, and row blocks of a Gauss-Seidel sweep (.multigrid)
 #: a matrix with fewer rows is applied on one thread, a vector shorter than VECTOR_PARALLEL

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .indices import unsigned
+from ..indices import unsigned
 from .kernel import alpha_d, w_of_r2
 
 
