@@ -89,6 +89,22 @@ def test_manufactured_solution(problem, method, preconditioner):
     assert solver.builds == (1 if preconditioner == "amg" else 0)
 
 
+def test_cg_refuses_a_matrix_that_is_not_symmetric(problem):
+    # CG's minimisation needs A = A^T; the flume's PPE (walls' Neumann rows, the
+    # consistent Laplacian) is not, and there CG is refused rather than run
+    a, b, _, _ = problem
+    skew = a.tolil(copy=True)
+    i = int(np.flatnonzero(np.diff(a.indptr) > 3)[0])
+    j = int(a.indices[a.indptr[i] + 1])
+    skew[i, j] = 2.0 * skew[i, j]
+    for pc in ("jacobi", "amg"):
+        with pytest.raises(PPESolveError, match="symmetric"):
+            PressureSolver("cg", pc).solve(skew.tocsr(), b, np.zeros_like(b))
+        # the other methods solve it
+        p, info = PressureSolver("bicgstab", pc, rtol=1e-8).solve(skew.tocsr(), b, np.zeros_like(b))
+        assert info.residual < 1e-8
+
+
 @pytest.mark.parametrize("method", ["cg", "bicgstab", "gmres"])
 def test_amg_needs_fewer_iterations_than_jacobi(problem, method):
     # measured on the 32 x 32 patch: cg 34 (jacobi) vs 10 (amg), bicgstab 25 vs 5

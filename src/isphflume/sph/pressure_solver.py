@@ -34,13 +34,28 @@ class SolveInfo:
 #: gmres: the solves after a build whose least iteration count is the fresh one
 GMRES_FRESH_SOLVES = 3
 
+#: the largest asymmetry |A - A^T|_F / |A|_F with which method = "cg" solves: CG needs a
+#: symmetric matrix, and the assembly's round-off is far below this
+CG_ASYMMETRY = 1e-10
+
+
+def asymmetry(a: sp.spmatrix) -> float:
+    """|A - A^T|_F / |A|_F (0 for a symmetric matrix, and for A = 0)."""
+    a = sp.csr_matrix(a)
+    size = float(np.sqrt(np.sum(a.data * a.data)))
+    if size == 0.0:
+        return 0.0
+    d = (a - a.T).tocsr()
+    return float(np.sqrt(np.sum(d.data * d.data))) / size
+
 
 @dataclass
 class PressureSolver:
     """Krylov solve of the PPE, preconditioned and warm-started (:mod:`.krylov`,
     :mod:`.multigrid`).
 
-    method: "cg" (symmetric matrices), "bicgstab" or "gmres" (restarted, right
+    method: "cg" (symmetric matrices only: a solve whose matrix has an
+    :func:`asymmetry` above CG_ASYMMETRY raises :class:`PPESolveError`), "bicgstab" or "gmres" (restarted, right
     preconditioned: one V-cycle an iteration to BiCGSTAB's two); preconditioner:
     "jacobi" or "amg" (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in
     numba).  The hierarchy is kept from step to step, its finest level smoothing with
@@ -193,6 +208,12 @@ class PressureSolver:
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
         if self.method == "cg":
+            skew = asymmetry(a)
+            if skew > CG_ASYMMETRY:
+                raise PPESolveError(
+                    f"solver.ppe = cg needs a symmetric PPE matrix; this one is not"
+                    f" (|A - A^T| / |A| = {skew:.2g}): use bicgstab or gmres"
+                )
             krylov_solve = krylov.cg
         elif self.method == "gmres":
             krylov_solve = krylov.gmres
