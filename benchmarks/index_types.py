@@ -16,6 +16,7 @@ numba thread (``NUMBA_NUM_THREADS=1``) for the steadier number.
 from __future__ import annotations
 
 import argparse
+import copy
 import time
 
 # isphflume first: it pins BLAS to one thread before numpy loads it
@@ -37,8 +38,7 @@ def _as(m: krylov.CSR, index) -> krylov.CSR:
 
 def _vcycle_with(ml: multigrid.VCycle, fine: krylov.CSR, index) -> multigrid.VCycle:
     """A copy of ``ml`` (its levels' matrices in ``index``) smoothing with ``fine``."""
-    v = object.__new__(multigrid.VCycle)
-    v.sweeps, v.size, v.coarse_inv = ml.sweeps, ml.size, ml.coarse_inv
+    v = copy.copy(ml)  # its fields, the level lists replaced
     v.A = [_as(fine, index)] + [_as(a, index) for a in ml.A[1:]]
     v.P = [_as(p, index) for p in ml.P]
     v.R = [_as(r, index) for r in ml.R]

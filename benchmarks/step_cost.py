@@ -17,7 +17,9 @@ first AMG build included, as in a run).
 per step (ms, inclusive: a stage method includes the kernels it calls) and the calls a
 step of every Flume stage method, every public function of sph.operators, sph.surface,
 sph.walls, sph.consistent and sph.fused, the neighbour search's and the PPE assembly's
-numba passes and the Krylov solver's pieces, slowest first.  The wrappers cost about a
+numba passes, the Krylov solver's pieces and the exact projection's
+(reprojection.exact_projection, ppe_source.divergence_source, ExactPairs.build,
+.operator_rows and .divergence), slowest first.  The wrappers cost about a
 microsecond a call: the row's own times are then a little higher.
 
 Besides the wall time a row gives the CPU time per particle-step (``cpu``: all threads

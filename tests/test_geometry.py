@@ -129,5 +129,5 @@ def test_a_link_outside_the_particles_is_refused(tank):
     for bad in (-1, tank.n):
         link = tank.link.astype(np.int64)
         link[0] = bad
-        with pytest.raises(ValueError, match="must index"):
+        with pytest.raises(ValueError, match="must be integers indexing"):
             replace(tank, link=link)

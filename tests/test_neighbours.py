@@ -47,7 +47,7 @@ def _pairs(nb):
 def _check(x, z, active, h):
     nb = find_neighbours(x, z, active, h)
     assert nb.ptr.shape == (x.size + 1,)
-    assert nb.ptr[0] == 0 and np.all(np.diff(nb.ptr) >= 0)
+    assert nb.ptr[0] == 0 and np.all(nb.ptr[1:] >= nb.ptr[:-1])  # (np.diff of uint32 wraps)
     pairs = _pairs(nb)
     assert len(pairs) == len(set(pairs)), "a pair is listed twice"
     assert set(pairs) == brute_force_pairs(x, z, active, h)

@@ -32,7 +32,7 @@ class Patch:
         self.eta2 = 0.01 * self.h**2
         self.active = np.ones(self.n, bool)
         self.vol = np.full(self.n, DX * DX)
-        self.link = np.arange(self.n)
+        self.link = np.arange(self.n, dtype=np.uint32)  # as Particles.link
         self.nb = find_neighbours(self.x, self.z, self.active, self.h)
         e = 2.0 * self.h
         self.interior = (

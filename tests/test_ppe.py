@@ -34,7 +34,7 @@ def _problem(n, ratio=1.3, all_dirichlet=False):
     m = x.size
     active = np.ones(m, bool)
     vol = np.full(m, DX * DX)
-    link = np.arange(m)
+    link = np.arange(m, dtype=np.uint32)  # as Particles.link
     kind = np.full(m, FLUID, dtype=np.int8)
     eta2 = 0.01 * h * h
     nb = find_neighbours(x, z, active, h)

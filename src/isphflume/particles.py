@@ -56,11 +56,11 @@ class Particles:
             setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
         self.kind = np.ascontiguousarray(self.kind, dtype=np.int8)
         link = np.ascontiguousarray(self.link)
-        if link.size and (link.min() < 0 or link.max() >= n):
-            raise ValueError(f"Particles.link must index the {n} particles")
+        if link.dtype.kind not in "iu" or (link.size and (link.min() < 0 or link.max() >= n)):
+            raise ValueError(f"Particles.link must be integers indexing the {n} particles")
         # unsigned: the pair loops read u[link[j]] faster (:mod:`.indices`; the
         # paper's step 0.92 of int64's, the same bits)
-        self.link = unsigned(link.astype(np.int64, copy=False))
+        self.link = unsigned(link)
         self.moving = np.ascontiguousarray(self.moving, dtype=np.bool_)
         for name in ("z", "u", "w", "p", "kind", "link", "moving", "free_surface", "div_r"):
             if getattr(self, name).shape != (n,):

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ..indices import unsigned
+from ..indices import UINT32_MAX
 from .kernel import alpha_d, w_of_r2
 
 
@@ -204,10 +204,9 @@ def find_neighbours(
     xs, zs = x[order], z[order]  # coordinates in cell order: contiguous within a cell row
     r2max = (2.0 * h) ** 2
     counts = _count(x, z, active, cid, start, order, xs, zs, nx, nz, r2max)
-    ptr = np.zeros(x.size + 1, dtype=np.int64)
+    nnz = int(counts.sum())
+    ptr = np.zeros(x.size + 1, dtype=np.uint32 if nnz <= UINT32_MAX else np.int64)
     np.cumsum(counts, out=ptr[1:])
-    nnz = int(ptr[-1])
-    ptr = unsigned(ptr)
     if buffers is None:
         idx = np.empty(nnz, dtype=np.uint32)
         xij, zij, fij = (np.empty(nnz) for _ in range(3))

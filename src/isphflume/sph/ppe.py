@@ -288,8 +288,8 @@ def assemble(
     counts = _row_counts(nb.ptr, nb.idx, link, kind, unknown, dirichlet, depth, walls)
     counts = counts[:n_unknown]
     # scipy's own int32 indices (so that scipy and pyamg take the matrix without a copy),
-    # which the solve reads as uint32 (:func:`isphflume.indices.unsigned`); int64 past 2^31 - 1
-    index = np.int32 if counts.sum() <= np.iinfo(np.int32).max - n_unknown else np.int64
+    # which the solve reads as uint32 (:func:`isphflume.indices.unsigned`); int64 for more entries
+    index = np.int32 if counts.sum() <= np.iinfo(np.int32).max else np.int64
     rowptr = np.zeros(n_unknown + 1, dtype=index)
     np.cumsum(counts, out=rowptr[1:])
     nnz = int(rowptr[-1])

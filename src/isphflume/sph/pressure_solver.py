@@ -41,7 +41,8 @@ CG_ASYMMETRY = 1e-10
 
 def asymmetry(a: sp.spmatrix) -> float:
     """|A - A^T|_F / |A|_F (0 for a symmetric matrix, and for A = 0)."""
-    a = sp.csr_matrix(a)
+    a = sp.csr_matrix(a, copy=True)
+    a.sum_duplicates()  # an entry split over slots counts once (a copy: the solve's stays)
     size = float(np.sqrt(np.sum(a.data * a.data)))
     if size == 0.0:
         return 0.0
@@ -55,8 +56,9 @@ class PressureSolver:
     :mod:`.multigrid`).
 
     method: "cg" (symmetric matrices only: a solve whose matrix has an
-    :func:`asymmetry` above CG_ASYMMETRY raises :class:`PPESolveError`), "bicgstab" or "gmres" (restarted, right
-    preconditioned: one V-cycle an iteration to BiCGSTAB's two); preconditioner:
+    :func:`asymmetry` above CG_ASYMMETRY raises :class:`PPESolveError`), "bicgstab" or
+    "gmres" (restarted, right preconditioned: one V-cycle an iteration to BiCGSTAB's
+    two); preconditioner:
     "jacobi" or "amg" (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in
     numba).  The hierarchy is kept from step to step, its finest level smoothing with
     each new matrix (when it has coarser levels), and rebuilt when it has aged: when a
@@ -186,6 +188,13 @@ class PressureSolver:
         """A x = b from x0; ``dinv``, 1 / diagonal of a, when the caller has it
         (:func:`.ppe.assembled_diagonal_inverse`), else computed here."""
         t0 = _time.perf_counter()
+        if self.method == "cg":  # before anything is used up or built
+            skew = asymmetry(a)
+            if not skew <= CG_ASYMMETRY:  # (a NaN is refused too)
+                raise PPESolveError(
+                    f"solver.ppe = cg needs a symmetric PPE matrix; this one is not"
+                    f" (|A - A^T| / |A| = {skew:.2g}): use bicgstab or gmres"
+                )
         x0 = np.asarray(x0, dtype=np.float64)
         offset, self.x0_offset = self.x0_offset, None
         if offset is not None and offset.size == x0.size:
@@ -208,12 +217,6 @@ class PressureSolver:
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
         if self.method == "cg":
-            skew = asymmetry(a)
-            if skew > CG_ASYMMETRY:
-                raise PPESolveError(
-                    f"solver.ppe = cg needs a symmetric PPE matrix; this one is not"
-                    f" (|A - A^T| / |A| = {skew:.2g}): use bicgstab or gmres"
-                )
             krylov_solve = krylov.cg
         elif self.method == "gmres":
             krylov_solve = krylov.gmres
