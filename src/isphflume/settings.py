@@ -49,11 +49,11 @@ class Time(Section):
         gt=0,
         le=1.0,
         description="coefficient of h/|u|max (eq. 20); it sets dt in the solitary cases. With"
-        " cfl = force = 0.5 the paper's case takes 1190 steps instead of 1678, its celerity,"
-        " height at formation and profile within 0.1 % of H of 0.25's, but at eps = 0.6 the"
-        " crest's departure grows from 5.26"
-        " to 6.49 % (a first-order temporal error; README, 'The time step and the shift's"
-        " coefficient')",
+        " cfl = force = 0.5 the paper's case takes 1190 steps instead of 1605, every measure"
+        " within a tenth of issue 12's tolerances of 0.25's, but in the eps sweep at"
+        " dx = 0.01 the crest's slope moves by up to 0.048 % of H a second and the box"
+        " clamps grow to 57 a run (README, 'The time step and the shift's coefficient',"
+        " session 22)",
     )
     viscous: float = Field(0.125, gt=0, le=1.0, description="coefficient of h^2/nu (eq. 20)")
     force: float = Field(
