@@ -4,7 +4,7 @@ The result is a CSR-like structure over *all* particles: the neighbours of parti
 are ``idx[ptr[i]:ptr[i+1]]``, with the pair geometry stored beside them so that every
 operator reads it instead of recomputing it:
 
-    idx      : j (uint32; ptr too, where the pair count allows: :mod:`.indices`)
+    idx      : j (uint32; ptr too, where the pair count allows: :mod:`isphflume.indices`)
     xij, zij : r_i - r_j components (m)
     fij      : F(|r_ij|) = (dW/dr)/r (1/m^4), so grad_i W_ij = (xij, zij) * fij
 

@@ -58,9 +58,8 @@ class PressureSolver:
     method: "cg" (symmetric matrices only: a solve whose matrix has an
     :func:`asymmetry` above CG_ASYMMETRY raises :class:`PPESolveError`), "bicgstab" or
     "gmres" (restarted, right preconditioned: one V-cycle an iteration to BiCGSTAB's
-    two); preconditioner:
-    "jacobi" or "amg" (one V-cycle of a pyamg smoothed-aggregation hierarchy, applied in
-    numba).  The hierarchy is kept from step to step, its finest level smoothing with
+    two); preconditioner: "jacobi" or "amg" (one V-cycle of a pyamg smoothed-aggregation
+    hierarchy, applied in numba).  The hierarchy is kept from step to step, its finest level smoothing with
     each new matrix (when it has coarser levels), and rebuilt when it has aged: when a
     solve needs more than ``rebuild_iterations`` iterations and more than 1.5 times as
     many as the first solve after the last build.  The limit counts BiCGSTAB's (and
