@@ -59,10 +59,10 @@ class PressureSolver:
     :func:`asymmetry` above CG_ASYMMETRY raises :class:`PPESolveError`), "bicgstab" or
     "gmres" (restarted, right preconditioned: one V-cycle an iteration to BiCGSTAB's
     two); preconditioner: "jacobi" or "amg" (one V-cycle of a pyamg smoothed-aggregation
-    hierarchy, applied in numba).  The hierarchy is kept from step to step, its finest level smoothing with
-    each new matrix (when it has coarser levels), and rebuilt when it has aged: when a
-    solve needs more than ``rebuild_iterations`` iterations and more than 1.5 times as
-    many as the first solve after the last build.  The limit counts BiCGSTAB's (and
+    hierarchy, applied in numba).  The hierarchy is kept from step to step, its finest
+    level smoothing with each new matrix (when it has coarser levels), and rebuilt when
+    it has aged: when a solve needs more than ``rebuild_iterations`` iterations and more
+    than 1.5 times as many as the first solve after the last build.  The limit counts BiCGSTAB's (and
     CG's) iterations; a GMRES iteration is one application of the preconditioner to
     their two, so for gmres the limit is 2 ``rebuild_iterations`` applications (the same
     number of V-cycles).  For gmres the first solve's count is also the least over the
