@@ -80,11 +80,8 @@ SECTION_HELP = {
 _EXTRA_HELP = {
     ("", "name"): "a name for the run (its default folder is runs/<name>-<date>-<time>)",
     ("", "kind"): "what is simulated",
-    (
-        "solver",
-        "ppe",
-    ): "Krylov method of the PPE: cg (refused where the matrix is not symmetric), bicgstab or gmres"
-    " (restarted, one V-cycle an iteration to bicgstab's two)",
+    ("solver", "ppe"): "Krylov method of the PPE: cg (refused unless the matrix is symmetric),"
+    " bicgstab or gmres (restarted, one V-cycle an iteration to bicgstab's two)",
     ("solver", "preconditioner"): "preconditioner of the PPE: jacobi or amg (pyamg)",
     ("sph", "wall_slip"): "wall boundary condition of the viscous term",
     ("output", "vtk"): "write particles.pvd and its .vtu snapshots (ParaView)",
