@@ -276,6 +276,8 @@ def test_unsigned_indices_are_a_view_or_a_checked_copy():
     past = np.array([0, UINT32_MAX + 1], dtype=np.int64)
     assert unsigned(past).dtype == np.int64  # signed, never wrapped
     assert unsigned(past).tolist() == past.tolist()
+    with pytest.raises(ValueError, match="negative"):
+        unsigned(np.array([3, -1], dtype=np.int64))  # would wrap to 2^32 - 1
 
 
 def test_the_solve_gives_the_same_bits_over_signed_and_unsigned_indices():
