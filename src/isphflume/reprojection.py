@@ -148,7 +148,8 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
         return zero
     rows = exact_rows(flume, reg)
     rtol = 0.0
-    if flume.physics.projection_stop == "tolerance":
+    by_tolerance = flume.physics.projection_stop == "tolerance"
+    if by_tolerance:
         # the divergence left, by the source stage's own sums (the pairs' below to
         # round-off), before the pairs are built: a still step ends here.  What the PPE's
         # solve may leave on its rows, rtol |b_PPE| (Pa/m^2, these rows' scale), is no
@@ -160,9 +161,8 @@ def exact_projection(flume, nb, reg: Regions, dt: float, iterations: int):
         if bnorm <= tol:
             return zero
         rtol = tol / bnorm
-        pairs = exact_pairs(flume, nb, reg)
-    else:
-        pairs = exact_pairs(flume, nb, reg)
+    pairs = exact_pairs(flume, nb, reg)
+    if not by_tolerance:
         # the source stage's divergence of u^{n+1} (to round-off: the pairs' sums)
         source = ppe_source.divergence_source(flume, nb, reg, pa.u, pa.w, dt, pairs.divergence)
         b = np.where(rows, source, 0.0)[flume.active]

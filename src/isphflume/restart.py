@@ -142,7 +142,7 @@ def restore_run(r: _Run, state: dict[str, Any]) -> None:
     r.next_checkpoint = saved_run["next_checkpoint"]
     r.samples, r.ppe_iterations = saved_run["samples"], saved_run["ppe_iterations"]
     r.dts = saved_run["dts"]
-    r.projection_iterations = saved_run.get("projection_iterations", [])  # (since session 21)
+    r.projection_iterations = saved_run["projection_iterations"]
     if r.series is not None:
         r.series.entries = [tuple(e) for e in saved_run["vtk_entries"]]
     r.probe.restore(saved_run["probe"])
