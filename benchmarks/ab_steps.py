@@ -14,7 +14,8 @@ N particles (as ``step_cost.py`` builds them, dt = 0.1 sqrt(h/g)); ``solitary SE
 the built-in case with comma-separated overrides, stepped with its adaptive dt.  Prints
 both medians, the median of the block pairs' ratios (B/A, B this tree) and whether the
 two end in the same state (they do when only the order of work changed).  Use one numba
-thread (``NUMBA_NUM_THREADS=1``) for the steadier number.
+thread (``NUMBA_NUM_THREADS=1``) for the steadier number; ``--wall`` times wall seconds
+instead of CPU seconds (for two threads, whose CPU time counts their waits).
 """
 
 from __future__ import annotations
@@ -80,6 +81,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("arg", help="tank: particle count; solitary: overrides a=b,c=d")
     ap.add_argument("--blocks", type=int, default=10)
     ap.add_argument("--per", type=int, default=5, help="steps a block")
+    ap.add_argument(
+        "--wall",
+        action="store_true",
+        help="time wall seconds, not CPU (with two threads CPU time counts the threads'"
+        " waits; a run's wall time is what a user waits)",
+    )
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         extract(args.base, Path(tmp))
@@ -89,23 +96,28 @@ def main(argv: list[str] | None = None) -> int:
         for _ in range(3):  # compilation, caches, the first AMG build
             a.step(dt_a())
             b.step(dt_b())
+        clock = time.perf_counter if args.wall else time.process_time
         cpu: dict[str, list[float]] = {"A": [], "B": []}
         pair = (("A", a, dt_a), ("B", b, dt_b))
         for k in range(args.blocks):
             for name, fl, dt in pair if k % 2 == 0 else pair[::-1]:
-                c0 = time.process_time()
+                c0 = clock()
                 for _ in range(args.per):
                     fl.step(dt())
-                cpu[name].append((time.process_time() - c0) / args.per / fl.particles.n * 1e6)
+                cpu[name].append((clock() - c0) / args.per / fl.particles.n * 1e6)
     same = np.array_equal(a.particles.x, b.particles.x) and np.array_equal(
         a.particles.p, b.particles.p
     )
     ta, tb = np.array(cpu["A"]), np.array(cpu["B"])
     print(f"{args.mode} {args.arg}: {b.particles.n} particles, {args.blocks} x {args.per} steps")
-    print(f"  A ({args.base}) CPU us per particle-step: median {np.median(ta):.3f}")
-    print(f"  B (this tree)  CPU us per particle-step: median {np.median(tb):.3f}")
+    what = "wall" if args.wall else "CPU"
+    print(f"  A ({args.base}) {what} us per particle-step: median {np.median(ta):.3f}")
+    print(f"  B (this tree)  {what} us per particle-step: median {np.median(tb):.3f}")
     print(f"  B/A per block pair: median {np.median(tb / ta):.3f}"
           f" ({(tb / ta).min():.3f} - {(tb / ta).max():.3f}); same state: {same}")  # fmt: skip
+    # the medians leave out the rare blocks with an AMG build (tens of steps' worth);
+    # the totals count them, as a run does
+    print(f"  B/A in total: {tb.sum() / ta.sum():.3f}")
     return 0
 
 

@@ -72,11 +72,13 @@ def test_keys_the_scheme_fills_in_follow_a_changed_scheme(tmp_path):
     assert case.time.force == 0.1 and case.solver.first_guess == "last"
     assert case.solver.amg_rebuild_iterations == 12
     assert config.load_case(str(path)).solver.amg_rebuild_iterations == 12  # paper's too
+    assert case.solver.smoother_blocks == "rows"  # their smoother as at their stops
     own = tmp_path / "consistent.toml"
     own.write_text(text)
     case = config.load_case(str(own))
     assert case.time.force == 0.25 and case.solver.first_guess == "extrapolated"
     assert case.solver.amg_rebuild_iterations == 4 and case.sph.splash == "walls"
+    assert case.solver.smoother_blocks == "tiles"
 
 
 def test_new_refuses_an_unknown_kind_in_one_line():

@@ -153,15 +153,28 @@ def test_the_one_thread_kernels_are_the_threaded_ones_bit_for_bit():
         threads(*args, *extra, out1)
         serial(*args, *extra, out2)
         assert np.array_equal(out1, out2)
-    for forward in (True, False):
-        y1, y2 = x.copy(), x.copy()
-        multigrid._sweep_threads(*args, dinv, y1, b, forward)
-        multigrid._sweep_serial(*args, dinv, y2, b, forward)
-        assert np.array_equal(y1, y2)
-    z1, z2 = np.empty_like(b), np.empty_like(b)
-    multigrid._sweep_from_zero_threads(*args, dinv, z1, b)
-    multigrid._sweep_from_zero_serial(*args, dinv, z2, b)
-    assert np.array_equal(z1, z2)
+    xy = np.meshgrid(np.arange(30.0), np.arange(30.0))[0].ravel()  # the lattice's x
+    zy = np.meshgrid(np.arange(30.0), np.arange(30.0))[1].ravel()
+    strips = tuple(multigrid.tile_blocks(xy, zy))
+    sweeps = [
+        (multigrid._sweep_threads, multigrid._sweep_serial, ()),
+        (multigrid._tile_sweep_threads, multigrid._tile_sweep_serial, strips),
+    ]
+    for threads, serial, blocks in sweeps:
+        for forward in (True, False):
+            y1, y2 = x.copy(), x.copy()
+            threads(*args, dinv, y1, b, *blocks, forward)
+            serial(*args, dinv, y2, b, *blocks, forward)
+            assert np.array_equal(y1, y2)
+    zero = [
+        (multigrid._sweep_from_zero_threads, multigrid._sweep_from_zero_serial, ()),
+        (multigrid._tile_from_zero_threads, multigrid._tile_from_zero_serial, strips),
+    ]
+    for threads, serial, blocks in zero:
+        z1, z2 = np.empty_like(b), np.empty_like(b)
+        threads(*args, dinv, z1, b, *blocks)
+        serial(*args, dinv, z2, b, *blocks)
+        assert np.array_equal(z1, z2)
     assert krylov._dot_threads(x, b) == krylov._dot_serial(x, b)
 
 
@@ -296,3 +309,77 @@ def test_the_solve_gives_the_same_bits_over_signed_and_unsigned_indices():
         assert ok
         out.append(x)
     assert np.array_equal(out[0], out[1])
+
+
+# ------------------------------------------------------------------ the smoother's blocks
+
+
+def test_tile_shape_follows_the_region():
+    assert multigrid.tile_shape(10.0, 0.4) == (16, 1)  # a flume: strips along it
+    assert multigrid.tile_shape(1.0, 1.0) == (4, 4)
+    assert multigrid.tile_shape(1.0, 2.0) in ((2, 8), (4, 4))  # a column: tiles 1:1 or 1:2
+    assert multigrid.tile_shape(0.0, 1.0) == (1, 16)  # one column of particles
+
+
+@pytest.mark.parametrize("width, height", [(12.0, 0.5), (1.0, 2.0), (3.0, 3.0)])
+def test_tile_blocks_cut_the_water_into_ordered_tiles_of_equal_size(width, height):
+    rng = np.random.default_rng(11)
+    x, z = rng.uniform(0.0, width, 6000), rng.uniform(0.0, height, 6000)
+    rows, start, block = multigrid.tile_blocks(x, z)
+    assert sorted(rows.tolist()) == list(range(x.size))  # every row once
+    sizes = np.diff(start)
+    assert sizes.sum() == x.size
+    # bins are never split: each tile within a few bins' worth of n / BLOCKS
+    assert np.all(np.abs(sizes / (x.size / multigrid.BLOCKS) - 1.0) < 0.15)
+    cols, per = multigrid.tile_shape(width, height)
+    for c in range(multigrid.BLOCKS):
+        mine = rows[start[c] : start[c + 1]].astype(np.int64)
+        assert np.all(np.diff(mine) > 0)  # in increasing order
+        assert np.all(block[mine] == c)
+        col, row = divmod(c, per)
+        if row + 1 < per:  # the tile above in the same column starts where this ends
+            above = rows[start[c + 1] : start[c + 2]].astype(np.int64)
+            assert z[mine].max() <= z[above].min()
+        if col + 1 < cols:  # and the next column lies beyond this one in x
+            nxt = np.flatnonzero(block // per == col + 1)
+            assert x[mine].max() <= x[nxt].min()
+
+
+def test_one_block_is_the_sequential_gauss_seidel_sweep():
+    a = poisson(6, convection=0.3)
+    m = krylov.CSR.of(a)
+    rng = np.random.default_rng(12)
+    b, x = rng.standard_normal(36), rng.standard_normal(36)
+    one = multigrid.tile_blocks(np.zeros(36), np.zeros(36))  # one point: one block
+    assert np.diff(one.start).max() == 36
+    d = a.toarray()
+    for forward in (True, False):
+        ref = x.copy()
+        for i in range(36) if forward else range(35, -1, -1):
+            ref[i] = (b[i] - d[i] @ ref + d[i, i] * ref[i]) / d[i, i]
+        got = x.copy()
+        multigrid.gauss_seidel(
+            m.indptr, m.indices, m.data, m.diagonal_inverse(), got, b, forward, one
+        )
+        np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-12)
+
+
+def test_tiles_of_a_long_lattice_make_a_better_smoother_than_index_ranges():
+    # a flume-like lattice numbered row by row (x fastest, 320 x 8): index ranges of
+    # n / BLOCKS rows cut every row above from the one below, tiles (strips) do not
+    nx, nz = 320, 8
+    tx = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(nx, nx))
+    tz = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(nz, nz))
+    a = (sp.kron(sp.identity(nz), tx) + sp.kron(tz, sp.identity(nx))).tocsr()
+    m = krylov.CSR.of(a)
+    x_of_row = np.tile(np.arange(nx, dtype=float), nz)
+    z_of_row = np.repeat(np.arange(nz, dtype=float), nx)
+    b = np.random.default_rng(13).standard_normal(a.shape[0])
+    its = {}
+    for name, blocks in (("rows", None), ("tiles", multigrid.tile_blocks(x_of_row, z_of_row))):
+        pre = vcycle(a)
+        pre.fine(m, m.diagonal_inverse(), blocks)
+        x, its[name], ok = krylov.bicgstab(m, b, np.zeros_like(b), pre, 1e-8, 200)
+        assert ok
+        assert np.linalg.norm(a @ x - b) <= 1e-8 * np.linalg.norm(b) * 1.01
+    assert its["tiles"] < its["rows"]

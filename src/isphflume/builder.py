@@ -23,6 +23,7 @@ def build(case: Case) -> Flume:
         maxiter=s.maxiter,
         rebuild_iterations=s.amg_rebuild_iterations,
         first_guess=s.first_guess,
+        smoother_blocks=s.smoother_blocks,
     )
     return Flume(
         particles, Physics.from_case(case), solver, paddle=paddle, absorber=kind.absorber(case)

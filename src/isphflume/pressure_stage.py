@@ -36,7 +36,13 @@ def solve(flume, nb, reg: Regions, source, accel, offset, dt: float, clock):
         q=q, velocity_gradient=grad, wall_gap=gap, lmat=lmat, walls=reg.walls, edge=reg.edge,
     )  # fmt: skip
     clock.lap("ppe_assembly")
-    p_act, info = flume.solver.solve(a, rhs, pa.p[flume.active], dinv=assembled_diagonal_inverse(a))
+    p_act, info = flume.solver.solve(
+        a,
+        rhs,
+        pa.p[flume.active],
+        dinv=assembled_diagonal_inverse(a),
+        positions=(pa.x[flume.active], pa.z[flume.active]),
+    )
     clock.lap("ppe_solve")
     p = flume.everywhere(reg, p_act)
     pa.p = p

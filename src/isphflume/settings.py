@@ -106,6 +106,15 @@ class Solver(Section):
         " With the force coefficient 0.1 (dt then read the pressure) it had taken 2051"
         " steps instead of 2003 over 10 s at dx = 0.02",
     )
+    smoother_blocks: Literal["tiles", "rows"] = Field(
+        "tiles",
+        description="the 16 blocks of the PPE solve's Gauss-Seidel smoother on the finest"
+        " level: tiles of the water of about equal particle counts (16 strips along a"
+        " flume), or contiguous ranges of the particle numbering (rows of the lattice, which"
+        " cut each row from its neighbours above and below); the answers differ within"
+        " rtol. The exact projection's fixed iterations smooth in rows either way (README,"
+        " The pressure solve)",
+    )
 
 
 #: what sph.scheme fills in of the other sections' keys a case leaves out, so that the
@@ -116,7 +125,7 @@ class Solver(Section):
 #: at dx = 0.01: a chaotic flow, the answers differing within rtol each step)
 _EARLIER_STOPS = {
     "time": {"force": 0.1},
-    "solver": {"first_guess": "last", "amg_rebuild_iterations": 12},
+    "solver": {"first_guess": "last", "amg_rebuild_iterations": 12, "smoother_blocks": "rows"},
 }
 SCHEME_SECTIONS: dict[str, dict[str, dict[str, Any]]] = {
     "paper": _EARLIER_STOPS,

@@ -16,11 +16,118 @@ and give the same bits whatever the number of numba threads.  The sparse kernels
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit, prange
 
 from . import krylov
 from .krylov import BLOCKS, CSR, MATRIX_PARALLEL
+
+
+class Blocks(NamedTuple):
+    """The row blocks of a Gauss-Seidel sweep: block c is the rows
+    ``rows[start[c]:start[c + 1]]``, in increasing order; ``block[i]`` is row i's block."""
+
+    rows: np.ndarray  # uint32, every row once, grouped by block
+    start: np.ndarray  # int64, BLOCKS + 1 offsets into rows
+    block: np.ndarray  # uint8, the block of each row
+
+
+#: bins per block from which :func:`tile_blocks` cuts its tiles (a bin is never split)
+TILE_BINS = 64
+
+
+def tile_shape(width: float, height: float) -> tuple[int, int]:
+    """(columns, rows) of BLOCKS tiles, both powers of two, for a region width x height
+    (m): the tiles as near square as the counts allow (16 x 1 for a flume 25 times as
+    long as it is deep, 4 x 4 for a square)."""
+    def off(cols: int) -> float:  # the aspect of one tile, nearest 1 in log
+        rows = BLOCKS // cols
+        return abs(np.log(max(width, 1e-300) * rows / (max(height, 1e-300) * cols)))
+
+    cols = min((2**k for k in range(int(np.log2(BLOCKS)) + 1)), key=off)
+    return cols, BLOCKS // cols
+
+
+@njit(cache=True)
+def _cut(key, members, parts, first, out):
+    """Cut ``members`` (row indices) by ``key`` into ``parts`` ranges of about equal
+    counts, numbered first, first + 1, ...: out[row] for each member."""
+    m = members.size
+    if m == 0:
+        return
+    bins = TILE_BINS * parts
+    lo = key[members[0]]
+    hi = lo
+    for t in range(m):
+        v = key[members[t]]
+        lo = min(lo, v)
+        hi = max(hi, v)
+    scale = bins / (hi - lo) if hi > lo else 0.0
+    count = np.zeros(bins, np.int64)
+    for t in range(m):
+        count[min(int((key[members[t]] - lo) * scale), bins - 1)] += 1
+    # a bin goes to the part its middle member falls in, by rank
+    part = np.empty(bins, np.int64)
+    before = 0
+    for b in range(bins):
+        part[b] = min((2 * before + count[b]) * parts // (2 * m), parts - 1)
+        before += count[b]
+    for t in range(m):
+        i = members[t]
+        out[i] = first + part[min(int((key[i] - lo) * scale), bins - 1)]
+
+
+@njit(cache=True)
+def _group(block, rows, start):
+    """rows grouped by block, in increasing order within each; start the offsets."""
+    size = np.zeros(BLOCKS, np.int64)
+    for i in range(block.size):
+        size[block[i]] += 1
+    start[0] = 0
+    for c in range(BLOCKS):
+        start[c + 1] = start[c] + size[c]
+    fill = start[:BLOCKS].copy()
+    for i in range(block.size):
+        c = block[i]
+        rows[fill[c]] = i
+        fill[c] += 1
+
+
+@njit(cache=True)
+def _tiles(x, z, cols, rows_per, rows, start, block):
+    n = x.size
+    column = np.empty(n, np.int64)
+    _cut(x, np.arange(n), cols, 0, column)
+    tile = np.empty(n, np.int64)
+    for c in range(cols):
+        members = np.flatnonzero(column == c)
+        _cut(z, members, rows_per, c * rows_per, tile)
+    for i in range(n):
+        block[i] = tile[i]
+    _group(block, rows, start)
+
+
+def tile_blocks(x: np.ndarray, z: np.ndarray) -> Blocks:
+    """BLOCKS blocks of rows by where their particles are (``x``, ``z``, m, one per
+    row): columns of about equal counts in x, each cut in z into tiles of about equal
+    counts (:func:`tile_shape` of the particles' extent), so that a block is a compact
+    piece of the water and most of a row's neighbours are in its own block, where the
+    sweep reads their newest values (in index-range blocks of the paper's case, rows of
+    the particle lattice, 61 % of the entries were in another block)."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    z = np.ascontiguousarray(z, dtype=np.float64)
+    n = x.size
+    rows, start, block = (
+        np.empty(n, np.uint32),
+        np.zeros(BLOCKS + 1, np.int64),
+        np.empty(n, np.uint8),
+    )
+    if n:
+        cols, rows_per = tile_shape(float(np.ptp(x)), float(np.ptp(z)))
+        _tiles(x, z, cols, rows_per, rows, start, block)
+    return Blocks(rows, start, block)
 
 
 @njit(cache=True, inline="always")
@@ -42,6 +149,24 @@ def _sweep_block(indptr, indices, data, diag_inv, x, x_old, b, c, forward):
         x[i] = s * diag_inv[i]
 
 
+@njit(cache=True, inline="always")
+def _tile_block(indptr, indices, data, diag_inv, x, x_old, b, rows, start, block, c, forward):
+    lo = start[c]
+    hi = start[c + 1]
+    for step in range(hi - lo):
+        i = rows[lo + step] if forward else rows[hi - 1 - step]
+        s = b[i]
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if j == i:
+                continue
+            if block[j] == c:
+                s -= data[k] * x[j]
+            else:
+                s -= data[k] * x_old[j]
+        x[i] = s * diag_inv[i]
+
+
 @njit(cache=True, parallel=True)
 def _sweep_threads(indptr, indices, data, diag_inv, x, b, forward):
     x_old = x.copy()
@@ -56,14 +181,32 @@ def _sweep_serial(indptr, indices, data, diag_inv, x, b, forward):
         _sweep_block(indptr, indices, data, diag_inv, x, x_old, b, c, forward)
 
 
-def gauss_seidel(indptr, indices, data, diag_inv, x, b, forward):
-    """One Gauss-Seidel sweep on A x = b, in place, in BLOCKS row blocks: inside a block
+@njit(cache=True, parallel=True)
+def _tile_sweep_threads(indptr, indices, data, diag_inv, x, b, rows, start, block, forward):
+    x_old = x.copy()
+    for c in prange(BLOCKS):
+        _tile_block(indptr, indices, data, diag_inv, x, x_old, b, rows, start, block, c, forward)
+
+
+@njit(cache=True)
+def _tile_sweep_serial(indptr, indices, data, diag_inv, x, b, rows, start, block, forward):
+    x_old = x.copy()
+    for c in range(BLOCKS):
+        _tile_block(indptr, indices, data, diag_inv, x, x_old, b, rows, start, block, c, forward)
+
+
+def gauss_seidel(indptr, indices, data, diag_inv, x, b, forward, blocks: Blocks | None = None):
+    """One Gauss-Seidel sweep on A x = b, in place, in BLOCKS row blocks: BLOCKS
+    contiguous ranges of the rows, or ``blocks`` (:func:`tile_blocks`).  Inside a block
     rows are relaxed in order (forward or backward) with the newest values of that
     block, across blocks with the values from before the sweep."""
-    if indptr.size - 1 >= MATRIX_PARALLEL:
-        _sweep_threads(indptr, indices, data, diag_inv, x, b, forward)
+    parallel = indptr.size - 1 >= MATRIX_PARALLEL
+    if blocks is None:
+        sweep = _sweep_threads if parallel else _sweep_serial
+        sweep(indptr, indices, data, diag_inv, x, b, forward)
     else:
-        _sweep_serial(indptr, indices, data, diag_inv, x, b, forward)
+        sweep = _tile_sweep_threads if parallel else _tile_sweep_serial
+        sweep(indptr, indices, data, diag_inv, x, b, *blocks, forward)
 
 
 @njit(cache=True, inline="always")
@@ -80,6 +223,18 @@ def _sweep_block_from_zero(indptr, indices, data, diag_inv, x, b, c):
         x[i] = s * diag_inv[i]
 
 
+@njit(cache=True, inline="always")
+def _tile_block_from_zero(indptr, indices, data, diag_inv, x, b, rows, start, block, c):
+    for t in range(start[c], start[c + 1]):
+        i = rows[t]
+        s = b[i]
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if j < i and block[j] == c:  # relaxed before i in this sweep
+                s -= data[k] * x[j]
+        x[i] = s * diag_inv[i]
+
+
 @njit(cache=True, parallel=True)
 def _sweep_from_zero_threads(indptr, indices, data, diag_inv, x, b):
     for c in prange(BLOCKS):
@@ -92,13 +247,28 @@ def _sweep_from_zero_serial(indptr, indices, data, diag_inv, x, b):
         _sweep_block_from_zero(indptr, indices, data, diag_inv, x, b, c)
 
 
-def gauss_seidel_from_zero(indptr, indices, data, diag_inv, x, b):
+@njit(cache=True, parallel=True)
+def _tile_from_zero_threads(indptr, indices, data, diag_inv, x, b, rows, start, block):
+    for c in prange(BLOCKS):
+        _tile_block_from_zero(indptr, indices, data, diag_inv, x, b, rows, start, block, c)
+
+
+@njit(cache=True)
+def _tile_from_zero_serial(indptr, indices, data, diag_inv, x, b, rows, start, block):
+    for c in range(BLOCKS):
+        _tile_block_from_zero(indptr, indices, data, diag_inv, x, b, rows, start, block, c)
+
+
+def gauss_seidel_from_zero(indptr, indices, data, diag_inv, x, b, blocks: Blocks | None = None):
     """:func:`gauss_seidel` forward from x = 0 (the first sweep of a V-cycle level):
     the same result without reading the zeros of the other blocks."""
-    if indptr.size - 1 >= MATRIX_PARALLEL:
-        _sweep_from_zero_threads(indptr, indices, data, diag_inv, x, b)
+    parallel = indptr.size - 1 >= MATRIX_PARALLEL
+    if blocks is None:
+        sweep = _sweep_from_zero_threads if parallel else _sweep_from_zero_serial
+        sweep(indptr, indices, data, diag_inv, x, b)
     else:
-        _sweep_from_zero_serial(indptr, indices, data, diag_inv, x, b)
+        sweep = _tile_from_zero_threads if parallel else _tile_from_zero_serial
+        sweep(indptr, indices, data, diag_inv, x, b, *blocks)
 
 
 class VCycle:
@@ -114,28 +284,30 @@ class VCycle:
         self.P = [CSR.of(lv.P) for lv in levels[:-1]]
         self.R = [CSR.of(lv.R) for lv in levels[:-1]]
         self.dinv = [a.diagonal_inverse() for a in self.A]
+        self.blocks: list[Blocks | None] = [None] * len(self.A)  # None: index ranges
         self.coarse_inv = np.linalg.pinv(levels[-1].A.toarray())
         self.size = self.A[0].shape[0]
 
-    def fine(self, a: CSR, dinv: np.ndarray) -> None:
-        """Smooth the finest level with this matrix (the hierarchy below stays)."""
-        self.A[0], self.dinv[0] = a, dinv
+    def fine(self, a: CSR, dinv: np.ndarray, blocks: Blocks | None = None) -> None:
+        """Smooth the finest level with this matrix (the hierarchy below stays), in
+        ``blocks`` (:func:`tile_blocks`; None: BLOCKS contiguous ranges of the rows)."""
+        self.A[0], self.dinv[0], self.blocks[0] = a, dinv, blocks
 
     def apply(self, b: np.ndarray, level: int = 0) -> np.ndarray:
         """x ~ A^-1 b by one V-cycle from ``level`` down."""
         if level == len(self.A) - 1:
             return self.coarse_inv @ b
-        a, dinv = self.A[level], self.dinv[level]
+        a, dinv, blocks = self.A[level], self.dinv[level], self.blocks[level]
         x = np.empty_like(b)
-        gauss_seidel_from_zero(a.indptr, a.indices, a.data, dinv, x, b)
+        gauss_seidel_from_zero(a.indptr, a.indices, a.data, dinv, x, b, blocks)
         for s in range(1, 2 * self.sweeps - 1):
-            gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 0)
+            gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 0, blocks)
         r = np.empty_like(b)
         krylov.residual(a.indptr, a.indices, a.data, x, b, r)
         xc = self.apply(self.R[level].matvec(r), level + 1)
         x += self.P[level].matvec(xc)
         for s in range(2 * self.sweeps - 1):
-            gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 1)
+            gauss_seidel(a.indptr, a.indices, a.data, dinv, x, b, s % 2 == 1, blocks)
         return x
 
 
@@ -158,4 +330,12 @@ class Jacobi:
         return out
 
 
-__all__ = ["VCycle", "Jacobi", "gauss_seidel", "gauss_seidel_from_zero"]
+__all__ = [
+    "Blocks",
+    "Jacobi",
+    "VCycle",
+    "gauss_seidel",
+    "gauss_seidel_from_zero",
+    "tile_blocks",
+    "tile_shape",
+]

@@ -84,6 +84,7 @@ class PressureSolver:
     maxiter: int = 500
     rebuild_iterations: int = 4
     first_guess: str = "last"
+    smoother_blocks: str = "tiles"
     _x0_before: object = field(default=None, repr=False)  # the x0 of the solve before
     _ml: object = field(default=None, repr=False)
     _ml_matrix: object = field(default=None, repr=False)  # what _ml was built from
@@ -182,10 +183,18 @@ class PressureSolver:
         return False
 
     def solve(
-        self, a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, dinv: np.ndarray | None = None
+        self,
+        a: sp.csr_matrix,
+        b: np.ndarray,
+        x0: np.ndarray,
+        dinv: np.ndarray | None = None,
+        positions: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[np.ndarray, SolveInfo]:
         """A x = b from x0; ``dinv``, 1 / diagonal of a, when the caller has it
-        (:func:`.ppe.assembled_diagonal_inverse`), else computed here."""
+        (:func:`.ppe.assembled_diagonal_inverse`), else computed here; ``positions``,
+        the unknowns' (x, z) (m), from which smoother_blocks = "tiles" cuts the
+        V-cycle's finest Gauss-Seidel blocks (:func:`.multigrid.tile_blocks`; without
+        them, or with "rows", contiguous ranges of the rows)."""
         t0 = _time.perf_counter()
         if self.method == "cg":  # before anything is used up or built
             skew = asymmetry(a)
@@ -213,8 +222,11 @@ class PressureSolver:
             dinv = m.diagonal_inverse()
         rebuilt = False
         total = 0  # iterations over every attempt
+        blocks = None
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
+            if positions is not None and self.smoother_blocks == "tiles":
+                blocks = multigrid.tile_blocks(*positions)
         if self.method == "cg":
             krylov_solve = krylov.cg
         elif self.method == "gmres":
@@ -224,7 +236,7 @@ class PressureSolver:
         for _attempt in range(2):
             if self.preconditioner == "amg":
                 precond = self._ml
-                precond.fine(m, dinv)  # smooth with this step's matrix
+                precond.fine(m, dinv, blocks)  # smooth with this step's matrix
             else:
                 precond = multigrid.Jacobi(dinv)
             x, iterations, converged = krylov_solve(m, b, x0, precond, self.rtol, self.maxiter)
@@ -246,6 +258,11 @@ class PressureSolver:
             rebuilt = self._amg(a, force=True)
             if converged:
                 break
+        if blocks is not None:
+            # what the exact projection and a further pass apply smooths in the rows'
+            # contiguous blocks, as before the tiles: their iterations are fixed, so the
+            # smoother is part of their answer (and a tile cycle costs more, measured)
+            precond.fine(m, dinv)
         self._last_precond, self._last_matrix = precond, m
         if not converged:
             raise PPESolveError(
