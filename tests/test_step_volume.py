@@ -106,11 +106,14 @@ def test_step_end_divergence_is_minus_dt_det_grad_u(flow):
 @pytest.mark.parametrize("where", ["end", "solve"])
 def test_a_steep_wave_keeps_its_volume_after_the_stroke(tmp_path, where):
     # eps = 0.5 in the coarse CI flume (dx = h/8, 3 s): the volume from the density sum
-    # (the budget) from 2 s, after the stroke, to 3 s. Measured: +0.013 % with the
-    # step-end divergence (+0.0015 % with sph.gradient_intercept = "own", the last
-    # stop's gradient), -0.032 % at the midpoint ("solve", the last stops' step), whose
-    # energy fell by 2.1 J/m in that second against 0.3 J/m. The bounds: within 0.02 %
-    # at the step's end, below -0.01 % at the midpoint
+    # (the budget) from 2 s, after the stroke, to 3 s. This measure moves by a few
+    # hundredths of a percent with anything that changes the PPE's answer within rtol
+    # (the smoother's blocks, the first guess, the method, rtol itself, when the AMG
+    # hierarchy is rebuilt, which the exact projection's fixed iterations read). Measured
+    # (session 23) at the step's end over ten such variants: -0.044 to +0.025 % (the
+    # default -0.025 %); at the midpoint ("solve", the last stops' step) over six:
+    # -0.072 to -0.099 %. The bounds sit in the gap between the two spreads: within
+    # 0.05 % at the step's end, below -0.06 % at the midpoint
     import numba
 
     from isphflume.config import load_case
@@ -126,6 +129,6 @@ def test_a_steep_wave_keeps_its_volume_after_the_stroke(tmp_path, where):
     t, volume = np.array(budget["t"]), np.array(budget["volume"])
     change = 100.0 * (volume[np.argmin(abs(t - 3.0))] / volume[np.argmin(abs(t - 2.0))] - 1.0)
     if where == "end":
-        assert abs(change) < 0.02, f"{change:.4f} %"
+        assert abs(change) < 0.05, f"{change:.4f} %"
     else:
-        assert change < -0.01, f"{change:.4f} %"
+        assert change < -0.06, f"{change:.4f} %"
