@@ -97,25 +97,25 @@ def main(argv: list[str] | None = None) -> int:
             a.step(dt_a())
             b.step(dt_b())
         clock = time.perf_counter if args.wall else time.process_time
-        cpu: dict[str, list[float]] = {"A": [], "B": []}
+        cost: dict[str, list[float]] = {"A": [], "B": []}
         pair = (("A", a, dt_a), ("B", b, dt_b))
         for k in range(args.blocks):
             for name, fl, dt in pair if k % 2 == 0 else pair[::-1]:
                 c0 = clock()
                 for _ in range(args.per):
                     fl.step(dt())
-                cpu[name].append((clock() - c0) / args.per / fl.particles.n * 1e6)
+                cost[name].append((clock() - c0) / args.per / fl.particles.n * 1e6)
     same = np.array_equal(a.particles.x, b.particles.x) and np.array_equal(
         a.particles.p, b.particles.p
     )
-    ta, tb = np.array(cpu["A"]), np.array(cpu["B"])
+    ta, tb = np.array(cost["A"]), np.array(cost["B"])
     print(f"{args.mode} {args.arg}: {b.particles.n} particles, {args.blocks} x {args.per} steps")
     what = "wall" if args.wall else "CPU"
     print(f"  A ({args.base}) {what} us per particle-step: median {np.median(ta):.3f}")
     print(f"  B (this tree)  {what} us per particle-step: median {np.median(tb):.3f}")
     print(f"  B/A per block pair: median {np.median(tb / ta):.3f}"
           f" ({(tb / ta).min():.3f} - {(tb / ta).max():.3f}); same state: {same}")  # fmt: skip
-    # the medians leave out the rare blocks with an AMG build (tens of steps' worth);
+    # the medians hardly see the rare blocks with an AMG build (tens of steps' worth);
     # the totals count them, as a run does
     print(f"  B/A in total: {tb.sum() / ta.sum():.3f}")
     return 0

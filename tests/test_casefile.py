@@ -73,6 +73,7 @@ def test_keys_the_scheme_fills_in_follow_a_changed_scheme(tmp_path):
     assert case.solver.amg_rebuild_iterations == 12
     assert config.load_case(str(path)).solver.amg_rebuild_iterations == 12  # paper's too
     assert case.solver.smoother_blocks == "rows"  # their smoother as at their stops
+    assert config.load_case(str(path)).solver.smoother_blocks == "rows"  # paper's too
     own = tmp_path / "consistent.toml"
     own.write_text(text)
     case = config.load_case(str(own))

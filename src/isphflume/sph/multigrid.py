@@ -8,9 +8,11 @@ prolongators P, R = P^T and the Galerkin coarse matrices R A P); this module onl
 The V-cycle: on each level one forward Gauss-Seidel sweep before the coarse correction
 and one backward sweep after it (so for a symmetric A the cycle is a symmetric
 preconditioner and CG may use it); the coarsest level is solved with its dense
-pseudo-inverse.  The Gauss-Seidel sweeps run in a fixed number of contiguous row blocks
+pseudo-inverse.  The Gauss-Seidel sweeps run in a fixed number (BLOCKS) of row blocks
 (Gauss-Seidel inside a block, the last iterate across blocks), so they run in parallel
-and give the same bits whatever the number of numba threads.  The sparse kernels are
+and give the same bits whatever the number of numba threads: contiguous ranges of the
+rows, or on the finest level tiles of the water (:func:`tile_blocks`, the PPE solve's
+default), inside which most of a row's neighbours lie.  The sparse kernels are
 :mod:`.krylov`'s, looked up there at call time.
 """
 
@@ -34,7 +36,8 @@ class Blocks(NamedTuple):
     block: np.ndarray  # uint8, the block of each row
 
 
-#: bins per block from which :func:`tile_blocks` cuts its tiles (a bin is never split)
+#: bins per part of each cut of :func:`tile_blocks` (the columns, then the tiles of a
+#: column), from which the parts are made up: a bin is never split
 TILE_BINS = 64
 
 
@@ -42,6 +45,7 @@ def tile_shape(width: float, height: float) -> tuple[int, int]:
     """(columns, rows) of BLOCKS tiles, both powers of two, for a region width x height
     (m): the tiles as near square as the counts allow (16 x 1 for a flume 25 times as
     long as it is deep, 4 x 4 for a square)."""
+
     def off(cols: int) -> float:  # the aspect of one tile, nearest 1 in log
         rows = BLOCKS // cols
         return abs(np.log(max(width, 1e-300) * rows / (max(height, 1e-300) * cols)))
@@ -53,7 +57,7 @@ def tile_shape(width: float, height: float) -> tuple[int, int]:
 @njit(cache=True)
 def _cut(key, members, parts, first, out):
     """Cut ``members`` (row indices) by ``key`` into ``parts`` ranges of about equal
-    counts, numbered first, first + 1, ...: out[row] for each member."""
+    counts, numbered first, first + 1, ...: out[row] for each member (the keys finite)."""
     m = members.size
     if m == 0:
         return
@@ -65,6 +69,8 @@ def _cut(key, members, parts, first, out):
         lo = min(lo, v)
         hi = max(hi, v)
     scale = bins / (hi - lo) if hi > lo else 0.0
+    if not np.isfinite(scale):  # a range below round-off: one bin
+        scale = 0.0
     count = np.zeros(bins, np.int64)
     for t in range(m):
         count[min(int((key[members[t]] - lo) * scale), bins - 1)] += 1
@@ -80,19 +86,20 @@ def _cut(key, members, parts, first, out):
 
 
 @njit(cache=True)
-def _group(block, rows, start):
-    """rows grouped by block, in increasing order within each; start the offsets."""
-    size = np.zeros(BLOCKS, np.int64)
-    for i in range(block.size):
-        size[block[i]] += 1
+def _group(of, groups, rows, start):
+    """The rows grouped by ``of`` (0 .. groups - 1), in increasing order within each
+    group; start[g] the offset of group g in rows (start has groups + 1 entries)."""
+    size = np.zeros(groups, np.int64)
+    for i in range(of.size):
+        size[of[i]] += 1
     start[0] = 0
-    for c in range(BLOCKS):
-        start[c + 1] = start[c] + size[c]
-    fill = start[:BLOCKS].copy()
-    for i in range(block.size):
-        c = block[i]
-        rows[fill[c]] = i
-        fill[c] += 1
+    for g in range(groups):
+        start[g + 1] = start[g] + size[g]
+    fill = start[:groups].copy()
+    for i in range(of.size):
+        g = of[i]
+        rows[fill[g]] = i
+        fill[g] += 1
 
 
 @njit(cache=True)
@@ -100,13 +107,16 @@ def _tiles(x, z, cols, rows_per, rows, start, block):
     n = x.size
     column = np.empty(n, np.int64)
     _cut(x, np.arange(n), cols, 0, column)
+    by_column = np.empty(n, np.int64)
+    column_start = np.empty(cols + 1, np.int64)
+    _group(column, cols, by_column, column_start)
     tile = np.empty(n, np.int64)
     for c in range(cols):
-        members = np.flatnonzero(column == c)
+        members = by_column[column_start[c] : column_start[c + 1]]
         _cut(z, members, rows_per, c * rows_per, tile)
     for i in range(n):
         block[i] = tile[i]
-    _group(block, rows, start)
+    _group(tile, BLOCKS, rows, start)
 
 
 def tile_blocks(x: np.ndarray, z: np.ndarray) -> Blocks:
@@ -115,9 +125,14 @@ def tile_blocks(x: np.ndarray, z: np.ndarray) -> Blocks:
     counts (:func:`tile_shape` of the particles' extent), so that a block is a compact
     piece of the water and most of a row's neighbours are in its own block, where the
     sweep reads their newest values (in index-range blocks of the paper's case, rows of
-    the particle lattice, 61 % of the entries were in another block)."""
+    the particle lattice, 61 % of the entries were in another block).  Raises
+    ValueError for positions that are not finite or not one per row."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     z = np.ascontiguousarray(z, dtype=np.float64)
+    if x.shape != z.shape or x.ndim != 1:
+        raise ValueError(f"tile_blocks: x and z of shapes {x.shape} and {z.shape}")
+    if not (np.isfinite(x).all() and np.isfinite(z).all()):
+        raise ValueError("tile_blocks: positions that are not finite")
     n = x.size
     rows, start, block = (
         np.empty(n, np.uint32),

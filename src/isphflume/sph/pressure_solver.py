@@ -225,7 +225,12 @@ class PressureSolver:
         blocks = None
         if self.preconditioner == "amg":
             rebuilt = self._amg(a, force=False)
-            if positions is not None and self.smoother_blocks == "tiles":
+            tiles = positions is not None and self.smoother_blocks == "tiles"
+            if tiles and len(self._ml.A) > 1:  # (one level: the dense solve, no sweep)
+                if len(positions[0]) != a.shape[0]:
+                    raise ValueError(
+                        f"{len(positions[0])} positions for a PPE of {a.shape[0]} unknowns"
+                    )
                 blocks = multigrid.tile_blocks(*positions)
         if self.method == "cg":
             krylov_solve = krylov.cg
@@ -233,36 +238,42 @@ class PressureSolver:
             krylov_solve = krylov.gmres
         else:
             krylov_solve = krylov.bicgstab
-        for _attempt in range(2):
-            if self.preconditioner == "amg":
-                precond = self._ml
-                precond.fine(m, dinv, blocks)  # smooth with this step's matrix
-            else:
-                precond = multigrid.Jacobi(dinv)
-            x, iterations, converged = krylov_solve(m, b, x0, precond, self.rtol, self.maxiter)
-            r = np.empty_like(b)
-            krylov.residual(m.indptr, m.indices, m.data, x, b, r)
-            res = float(np.sqrt(krylov.dot(r, r))) / bnorm
-            total += iterations
-            converged = converged and np.isfinite(res)
-            if self.preconditioner != "amg":
-                break
-            if self._fresh < 0 and converged:
-                self._fresh = iterations
-            elif self._fresh_left > 0 and converged:  # gmres only
-                self._fresh = min(self._fresh, iterations)
-                self._fresh_left -= 1
-            if rebuilt or (converged and not self._aged(iterations)):
-                break
-            # an aged hierarchy: rebuild it for this matrix and solve again if it failed
-            rebuilt = self._amg(a, force=True)
-            if converged:
-                break
-        if blocks is not None:
-            # what the exact projection and a further pass apply smooths in the rows'
-            # contiguous blocks, as before the tiles: their iterations are fixed, so the
-            # smoother is part of their answer (and a tile cycle costs more, measured)
-            precond.fine(m, dinv)
+        precond = None
+        try:
+            for _attempt in range(2):
+                if self.preconditioner == "amg":
+                    precond = self._ml
+                    precond.fine(m, dinv, blocks)  # smooth with this step's matrix
+                else:
+                    precond = multigrid.Jacobi(dinv)
+                x, iterations, converged = krylov_solve(m, b, x0, precond, self.rtol, self.maxiter)
+                r = np.empty_like(b)
+                krylov.residual(m.indptr, m.indices, m.data, x, b, r)
+                res = float(np.sqrt(krylov.dot(r, r))) / bnorm
+                total += iterations
+                converged = converged and np.isfinite(res)
+                if self.preconditioner != "amg":
+                    break
+                if self._fresh < 0 and converged:
+                    self._fresh = iterations
+                elif self._fresh_left > 0 and converged:  # gmres only
+                    self._fresh = min(self._fresh, iterations)
+                    self._fresh_left -= 1
+                if rebuilt or (converged and not self._aged(iterations)):
+                    break
+                # an aged hierarchy: rebuild it for this matrix and solve again if it failed
+                rebuilt = self._amg(a, force=True)
+                if converged:
+                    break
+        finally:
+            if blocks is not None:
+                # what the exact projection and a further pass apply smooths in the
+                # rows' contiguous blocks, as before the tiles: their iterations are
+                # fixed, so the smoother is part of their answer (and a tile cycle costs
+                # more, measured); so does the hierarchy, should the solve raise
+                self._ml.fine(m, dinv)
+                if precond is not None:
+                    precond.fine(m, dinv)
         self._last_precond, self._last_matrix = precond, m
         if not converged:
             raise PPESolveError(
