@@ -131,8 +131,6 @@ def tile_blocks(x: np.ndarray, z: np.ndarray) -> Blocks:
     z = np.ascontiguousarray(z, dtype=np.float64)
     if x.shape != z.shape or x.ndim != 1:
         raise ValueError(f"tile_blocks: x and z of shapes {x.shape} and {z.shape}")
-    if not (np.isfinite(x).all() and np.isfinite(z).all()):
-        raise ValueError("tile_blocks: positions that are not finite")
     n = x.size
     rows, start, block = (
         np.empty(n, np.uint32),
@@ -140,9 +138,29 @@ def tile_blocks(x: np.ndarray, z: np.ndarray) -> Blocks:
         np.empty(n, np.uint8),
     )
     if n:
-        cols, rows_per = tile_shape(float(np.ptp(x)), float(np.ptp(z)))
+        width, height = _extent(x, z)
+        if not (np.isfinite(width) and np.isfinite(height)):
+            raise ValueError("tile_blocks: positions that are not finite")
+        cols, rows_per = tile_shape(width, height)
         _tiles(x, z, cols, rows_per, rows, start, block)
     return Blocks(rows, start, block)
+
+
+@njit(cache=True)
+def _extent(x, z):
+    """(max - min) of x and of z, in one pass; NaN where a value is not finite."""
+    x0 = x1 = x[0]
+    z0 = z1 = z[0]
+    bad = False
+    for i in range(x.size):
+        bad |= not (np.isfinite(x[i]) and np.isfinite(z[i]))
+        x0 = min(x0, x[i])
+        x1 = max(x1, x[i])
+        z0 = min(z0, z[i])
+        z1 = max(z1, z[i])
+    if bad:
+        return np.nan, np.nan
+    return x1 - x0, z1 - z0
 
 
 @njit(cache=True, inline="always")
