@@ -79,7 +79,7 @@ def test_keys_the_scheme_fills_in_follow_a_changed_scheme(tmp_path):
     case = config.load_case(str(own))
     assert case.time.force == 0.25 and case.solver.first_guess == "extrapolated"
     assert case.solver.amg_rebuild_iterations == 4 and case.sph.splash == "walls"
-    assert case.solver.smoother_blocks == "tiles"
+    assert case.solver.smoother_blocks == "rows"  # tiles are an option (settings.Solver)
 
 
 def test_new_refuses_an_unknown_kind_in_one_line():

@@ -106,14 +106,15 @@ class Solver(Section):
         " With the force coefficient 0.1 (dt then read the pressure) it had taken 2051"
         " steps instead of 2003 over 10 s at dx = 0.02",
     )
-    smoother_blocks: Literal["tiles", "rows"] = Field(
-        "tiles",
+    smoother_blocks: Literal["rows", "tiles"] = Field(
+        "rows",
         description="the 16 blocks of the PPE solve's Gauss-Seidel smoother on the finest"
-        " level: tiles of the water of about equal particle counts (16 strips along a"
-        " flume), or contiguous ranges of the particle numbering (rows of the lattice, which"
-        " cut each row from its neighbours above and below); the answers differ within"
-        " rtol. The exact projection's fixed iterations smooth in rows either way (README,"
-        " The pressure solve)",
+        " level: contiguous ranges of the particle numbering (rows of the lattice, which cut"
+        " each row from its neighbours above and below), or tiles of the water of about"
+        " equal particle counts (16 strips along a flume). Tiles halve the paper case's"
+        " iterations and cut its AMG builds from 56 to 1, but the exact projection's fixed"
+        " iterations then apply an older hierarchy: the eps = 0.6 wave's crest departed"
+        " 2.26 % instead of 1.89 % (README, The pressure solve)",
     )
 
 

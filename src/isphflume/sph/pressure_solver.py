@@ -76,6 +76,11 @@ class PressureSolver:
     "extrapolated" from 2 x0 - x0', x0' the x0 of the solve before (the pressure
     extrapolated linearly from the last two, for steps of equal dt), which changes the
     answer only within rtol.
+
+    smoother_blocks: "rows" (BLOCKS contiguous ranges of the unknowns) or "tiles" (the
+    finest level's sweeps in :func:`.multigrid.tile_blocks` of the positions that
+    :meth:`solve` is given); either way the preconditioner left for the exact projection
+    (:attr:`last_preconditioner`) sweeps in rows.
     """
 
     method: str = "bicgstab"
@@ -84,7 +89,7 @@ class PressureSolver:
     maxiter: int = 500
     rebuild_iterations: int = 4
     first_guess: str = "last"
-    smoother_blocks: str = "tiles"
+    smoother_blocks: str = "rows"
     _x0_before: object = field(default=None, repr=False)  # the x0 of the solve before
     _ml: object = field(default=None, repr=False)
     _ml_matrix: object = field(default=None, repr=False)  # what _ml was built from
