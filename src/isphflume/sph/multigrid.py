@@ -12,8 +12,8 @@ pseudo-inverse.  The Gauss-Seidel sweeps run in a fixed number (BLOCKS) of row b
 (Gauss-Seidel inside a block, the last iterate across blocks), so they run in parallel
 and give the same bits whatever the number of numba threads: contiguous ranges of the
 rows, or on the finest level tiles of the water (:func:`tile_blocks`, the PPE solve's
-default), inside which most of a row's neighbours lie.  The sparse kernels are
-:mod:`.krylov`'s, looked up there at call time.
+option solver.smoother_blocks = "tiles"), inside which most of a row's neighbours
+lie.  The sparse kernels are :mod:`.krylov`'s, looked up there at call time.
 """
 
 from __future__ import annotations
