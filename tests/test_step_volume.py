@@ -111,7 +111,7 @@ def test_a_steep_wave_keeps_its_volume_after_the_stroke(tmp_path, where):
     # (the smoother's blocks, the first guess, the method, rtol itself, when the AMG
     # hierarchy is rebuilt, which the exact projection's fixed iterations read). Measured
     # (session 23) at the step's end over ten such variants: -0.044 to +0.025 % (the
-    # default -0.025 %); at the midpoint ("solve", the last stops' step) over six:
+    # default's row blocks -0.0007 %, tiles -0.025 %); at the midpoint ("solve", the last stops' step) over six:
     # -0.072 to -0.099 %. The bounds sit in the gap between the two spreads: within
     # 0.05 % at the step's end, below -0.06 % at the midpoint
     import numba
