@@ -41,12 +41,20 @@ def solve(flume, nb, reg: Regions, source, accel, offset, dt: float, clock):
         rhs,
         pa.p[flume.active],
         dinv=assembled_diagonal_inverse(a),
-        positions=(pa.x[flume.active], pa.z[flume.active]),
+        positions=_positions(flume),
     )
     clock.lap("ppe_solve")
     p = flume.everywhere(reg, p_act)
     pa.p = p
     return p, p + offset, info
+
+
+def _positions(flume):
+    """The unknowns' (x, z) for a solve that smooths in tiles, else None (not gathered)."""
+    if flume.solver.smoother_blocks != "tiles":
+        return None
+    pa = flume.particles
+    return pa.x[flume.active], pa.z[flume.active]
 
 
 def wall_flow(flume, nb, reg: Regions):

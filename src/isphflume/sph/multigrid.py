@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import krylov
+from .grouping import group_by
 from .krylov import BLOCKS, CSR, MATRIX_PARALLEL
 
 
@@ -86,37 +87,20 @@ def _cut(key, members, parts, first, out):
 
 
 @njit(cache=True)
-def _group(of, groups, rows, start):
-    """The rows grouped by ``of`` (0 .. groups - 1), in increasing order within each
-    group; start[g] the offset of group g in rows (start has groups + 1 entries)."""
-    size = np.zeros(groups, np.int64)
-    for i in range(of.size):
-        size[of[i]] += 1
-    start[0] = 0
-    for g in range(groups):
-        start[g + 1] = start[g] + size[g]
-    fill = start[:groups].copy()
-    for i in range(of.size):
-        g = of[i]
-        rows[fill[g]] = i
-        fill[g] += 1
-
-
-@njit(cache=True)
 def _tiles(x, z, cols, rows_per, rows, start, block):
     n = x.size
     column = np.empty(n, np.int64)
     _cut(x, np.arange(n), cols, 0, column)
     by_column = np.empty(n, np.int64)
     column_start = np.empty(cols + 1, np.int64)
-    _group(column, cols, by_column, column_start)
+    group_by(column, cols, by_column, column_start)
     tile = np.empty(n, np.int64)
     for c in range(cols):
         members = by_column[column_start[c] : column_start[c + 1]]
         _cut(z, members, rows_per, c * rows_per, tile)
     for i in range(n):
         block[i] = tile[i]
-    _group(tile, BLOCKS, rows, start)
+    group_by(tile, BLOCKS, rows, start)
 
 
 def tile_blocks(x: np.ndarray, z: np.ndarray) -> Blocks:

@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..indices import UINT32_MAX
+from .grouping import group_by
 from .kernel import alpha_d, w_of_r2
 
 
@@ -67,18 +68,9 @@ def _bin(x, z, cell, xmin, zmin, nx, nz):
         cx = min(max(cx, 0), nx - 1)
         cz = min(max(cz, 0), nz - 1)
         cid[i] = cz * nx + cx
-    # counting sort by cell
     start = np.zeros(nx * nz + 1, dtype=np.uint32)
-    for i in range(n):
-        start[cid[i] + 1] += 1
-    for c in range(nx * nz):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
     order = np.empty(n, dtype=np.uint32)
-    for i in range(n):
-        c = cid[i]
-        order[fill[c]] = i
-        fill[c] += 1
+    group_by(cid, nx * nz, order, start)  # a counting sort by cell
     return cid, start, order
 
 

@@ -277,7 +277,7 @@ class PressureSolver:
                 # fixed, so the smoother is part of their answer (and a tile cycle costs
                 # more, measured); so does the hierarchy, should the solve raise
                 self._ml.fine(m, dinv)
-                if precond is not None:
+                if precond is not None:  # the old hierarchy, when an aged one was rebuilt
                     precond.fine(m, dinv)
         self._last_precond, self._last_matrix = precond, m
         if not converged:
